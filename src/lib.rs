@@ -1,0 +1,8 @@
+//! mocurve: find human motion-capture clips by similarity.
+//!
+//! Data flows file -> [`motion::Motion`] -> [`curve::BoneAngleCurves`] -> (search index, scan,
+//! matches). The engine (motion, curve, search) knows nothing of any user interface.
+
+pub mod cli;
+pub mod curve;
+pub mod motion;

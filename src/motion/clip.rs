@@ -1,0 +1,265 @@
+//! From a file on disk to a clip: a motion, its 14-joint mapping, its bone-angle curves and
+//! its up axis.
+
+use super::error::{LoadError, LoadErrorKind};
+use super::kinematics::pose_frame;
+use super::mapping::{CanonicalJoint, JointMapping, JointSource, UserMapping, map_joints};
+use super::text::as_text;
+use super::{Motion, MotionFormat, acclaim, bvh};
+use crate::curve::{BoneAngleCurves, BoneSet};
+use glam::DVec3;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 4 << 30;
+
+/// How files are read and turned into curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadOptions {
+    /// Overrides the automatic 14-joint mapping.
+    pub mapping: Option<UserMapping>,
+    /// The ASF skeleton for AMC files (else found beside them).
+    pub skeleton: Option<PathBuf>,
+    /// Frame rate of AMC files, which carry none.
+    pub amc_fps: f64,
+    /// The bones whose angles make the curves.
+    pub bones: BoneSet,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            mapping: None,
+            skeleton: None,
+            amc_fps: 120.0,
+            bones: BoneSet::default(),
+        }
+    }
+}
+
+/// The world axis closest to root -> chest in the first frame, with its sign.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UpAxis {
+    /// 0 = x, 1 = y, 2 = z.
+    pub axis: usize,
+    pub positive: bool,
+}
+
+impl UpAxis {
+    pub fn from_vector(v: DVec3) -> Self {
+        let a = v.abs();
+        let axis = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        Self {
+            axis,
+            positive: v[axis] >= 0.0,
+        }
+    }
+
+    /// The unit vector of this axis.
+    pub fn vector(self) -> DVec3 {
+        let mut v = DVec3::ZERO;
+        v[self.axis] = if self.positive { 1.0 } else { -1.0 };
+        v
+    }
+}
+
+impl fmt::Display for UpAxis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sign = if self.positive { '+' } else { '-' };
+        let name = ["x", "y", "z"].get(self.axis).copied().unwrap_or("?");
+        write!(f, "{sign}{name}")
+    }
+}
+
+/// A motion ready to search: its rig and frames, the 14-joint mapping, the curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clip {
+    pub motion: Motion,
+    pub mapping: JointMapping,
+    pub curves: BoneAngleCurves,
+    pub up_axis: UpAxis,
+    pub label: Option<String>,
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
+    let io = |e: std::io::Error| LoadError::new(path, None, LoadErrorKind::Io(e.to_string()));
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(LoadError::new(
+            path,
+            None,
+            LoadErrorKind::Io(format!(
+                "file of {size} bytes is larger than {MAX_FILE_BYTES}"
+            )),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(LoadError::new(path, None, LoadErrorKind::Empty));
+    }
+    Ok(bytes)
+}
+
+/// Parses BVH text as if it came from `source`.
+pub fn parse_bvh_text(source: &Path, text: &str) -> Result<Motion, LoadError> {
+    let data = bvh::parse(text).map_err(|e| e.in_file(source))?;
+    Ok(Motion::new(
+        source.to_path_buf(),
+        MotionFormat::Bvh,
+        data.skeleton,
+        data.frame_time_secs,
+        data.values,
+    ))
+}
+
+/// Finds the skeleton of an AMC file: the one `.asf` in its folder, else the `.asf` whose stem
+/// begins the AMC's stem (`02.asf` for `02_01.amc`), the longest such stem first.
+pub fn find_skeleton(amc: &Path) -> Option<PathBuf> {
+    let folder = amc.parent().unwrap_or(Path::new("."));
+    let folder = if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    };
+    let mut asfs: Vec<PathBuf> = std::fs::read_dir(folder)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| has_extension(p, "asf"))
+        .collect();
+    asfs.sort();
+    if asfs.len() == 1 {
+        return asfs.pop();
+    }
+    let stem = amc.file_stem()?.to_string_lossy().to_lowercase();
+    asfs.into_iter()
+        .filter(|p| {
+            p.file_stem()
+                .is_some_and(|s| stem.starts_with(&s.to_string_lossy().to_lowercase()))
+        })
+        .max_by_key(|p| p.file_stem().map_or(0, |s| s.len()))
+}
+
+pub(crate) fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension()
+        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
+}
+
+/// Reads an ASF/AMC pair.
+fn load_acclaim(amc_path: &Path, options: &LoadOptions) -> Result<Motion, LoadError> {
+    let asf_path = match &options.skeleton {
+        Some(p) => p.clone(),
+        None => find_skeleton(amc_path).ok_or_else(|| {
+            LoadError::new(
+                amc_path,
+                None,
+                LoadErrorKind::Skeleton(
+                    "no skeleton (.asf) found beside this AMC file; pass --skeleton FILE".into(),
+                ),
+            )
+        })?,
+    };
+    let asf_bytes = read_file(&asf_path)?;
+    let asf_text = as_text(&asf_bytes).map_err(|e| e.in_file(&asf_path))?;
+    let asf = acclaim::parse_asf(asf_text).map_err(|e| e.in_file(&asf_path))?;
+    let rig = asf.rig().map_err(|e| e.in_file(&asf_path))?;
+    let amc_bytes = read_file(amc_path)?;
+    let amc_text = as_text(&amc_bytes).map_err(|e| e.in_file(amc_path))?;
+    let values = rig.parse_amc(amc_text).map_err(|e| e.in_file(amc_path))?;
+    let fps = if options.amc_fps.is_finite() && options.amc_fps > 0.0 {
+        options.amc_fps
+    } else {
+        120.0
+    };
+    Ok(Motion::new(
+        amc_path.to_path_buf(),
+        MotionFormat::AsfAmc,
+        rig.skeleton,
+        1.0 / fps,
+        values,
+    ))
+}
+
+/// Reads a motion file (`.bvh`, or `.amc` with its `.asf`).
+pub fn load_motion(path: &Path, options: &LoadOptions) -> Result<Motion, LoadError> {
+    if has_extension(path, "amc") {
+        return load_acclaim(path, options);
+    }
+    if !has_extension(path, "bvh") {
+        return Err(LoadError::new(path, None, LoadErrorKind::UnsupportedFormat));
+    }
+    let bytes = read_file(path)?;
+    let text = as_text(&bytes).map_err(|e| e.in_file(path))?;
+    parse_bvh_text(path, text)
+}
+
+impl Clip {
+    /// Maps a motion onto the 14-joint model and computes its curves.
+    pub fn from_motion(motion: Motion, options: &LoadOptions) -> Result<Self, LoadError> {
+        let path = motion.source.clone();
+        let mapping = map_joints(&motion.skeleton, options.mapping.as_ref())
+            .map_err(|kind| LoadError::new(&path, None, kind))?;
+        let curves =
+            BoneAngleCurves::compute(&motion.skeleton, motion.values(), &mapping, &options.bones)
+                .map_err(|e| {
+                LoadError::new(
+                    &path,
+                    None,
+                    LoadErrorKind::ZeroLengthBone {
+                        bone: e.bone,
+                        frame: e.frame,
+                    },
+                )
+            })?;
+        let up_axis = up_axis(&motion, &mapping);
+        Ok(Self {
+            motion,
+            mapping,
+            curves,
+            up_axis,
+            label: None,
+        })
+    }
+
+    /// The file's name (without its folder).
+    pub fn file_name(&self) -> String {
+        self.motion
+            .source
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+}
+
+/// The axis closest to root -> chest in the first frame.
+pub fn up_axis(motion: &Motion, mapping: &JointMapping) -> UpAxis {
+    let mut positions = Vec::new();
+    let mut rotations = Vec::new();
+    pose_frame(
+        &motion.skeleton,
+        motion.frame(0),
+        &mut positions,
+        &mut rotations,
+    );
+    let at = |s: JointSource| {
+        let p = |i: usize| positions.get(i).copied().unwrap_or(DVec3::ZERO);
+        match s {
+            JointSource::Joint(i) => p(i),
+            JointSource::Midpoint(a, b) => (p(a) + p(b)) * 0.5,
+        }
+    };
+    UpAxis::from_vector(
+        at(mapping.source(CanonicalJoint::Chest)) - at(mapping.source(CanonicalJoint::Root)),
+    )
+}
+
+/// Reads a motion file and turns it into a clip.
+pub fn load_clip(path: &Path, options: &LoadOptions) -> Result<Clip, LoadError> {
+    Clip::from_motion(load_motion(path, options)?, options)
+}

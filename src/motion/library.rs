@@ -1,0 +1,129 @@
+//! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
+
+use super::clip::{Clip, LoadOptions, has_extension, load_clip};
+use super::error::{LoadError, LoadErrorKind};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How far a load has come.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LoadProgress {
+    pub done: usize,
+    pub total: usize,
+    pub path: PathBuf,
+}
+
+/// The clips of a folder and the files that could not be read.
+#[derive(Debug, Clone, Default)]
+pub struct Library {
+    pub clips: Vec<Clip>,
+    pub failures: Vec<LoadError>,
+}
+
+/// The motion files under a path (a file is its own list), sorted, recursively; `.bvh` and
+/// `.amc` (their `.asf` skeletons are found by each AMC).
+pub fn motion_files(path: &Path) -> Result<Vec<PathBuf>, LoadError> {
+    if path.is_file() {
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let mut files = Vec::new();
+    let mut pending = vec![path.to_path_buf()];
+    while let Some(dir) = pending.pop() {
+        let entries = std::fs::read_dir(&dir)
+            .map_err(|e| LoadError::new(&dir, None, LoadErrorKind::Io(e.to_string())))?;
+        for entry in entries.flatten() {
+            let p = entry.path();
+            let Ok(kind) = entry.file_type() else {
+                continue;
+            };
+            if kind.is_dir() {
+                pending.push(p);
+            } else if has_extension(&p, "bvh") || has_extension(&p, "amc") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Reads `labels.csv` of a folder: file name -> label (column `content`, else the second).
+pub fn read_labels(folder: &Path) -> HashMap<String, String> {
+    let Ok(text) = std::fs::read_to_string(folder.join("labels.csv")) else {
+        return HashMap::new();
+    };
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return HashMap::new();
+    };
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let file_col = columns.iter().position(|c| *c == "file").unwrap_or(0);
+    let label_col = columns.iter().position(|c| *c == "content").unwrap_or(1);
+    lines
+        .filter_map(|line| {
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            Some((
+                fields.get(file_col)?.to_string(),
+                fields.get(label_col)?.to_string(),
+            ))
+        })
+        .collect()
+}
+
+impl Library {
+    /// Loads every motion file under `path` in parallel, calling `progress` after each file.
+    pub fn load(
+        path: &Path,
+        options: &LoadOptions,
+        progress: &(dyn Fn(&LoadProgress) + Sync),
+    ) -> Self {
+        let files = match motion_files(path) {
+            Ok(files) => files,
+            Err(error) => {
+                return Self {
+                    clips: Vec::new(),
+                    failures: vec![error],
+                };
+            }
+        };
+        let mut labels: HashMap<PathBuf, HashMap<String, String>> = HashMap::new();
+        for file in &files {
+            let folder = file.parent().unwrap_or(Path::new("")).to_path_buf();
+            labels
+                .entry(folder.clone())
+                .or_insert_with(|| read_labels(&folder));
+        }
+        let total = files.len();
+        let done = AtomicUsize::new(0);
+        let results: Vec<Result<Clip, LoadError>> = files
+            .par_iter()
+            .map(|file| {
+                let result = load_clip(file, options).map(|mut clip| {
+                    let folder = file.parent().unwrap_or(Path::new(""));
+                    clip.label = labels
+                        .get(folder)
+                        .and_then(|l| l.get(&clip.file_name()))
+                        .cloned();
+                    clip
+                });
+                let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(&LoadProgress {
+                    done: finished,
+                    total,
+                    path: file.clone(),
+                });
+                result
+            })
+            .collect();
+        let mut library = Self::default();
+        for result in results {
+            match result {
+                Ok(clip) => library.clips.push(clip),
+                Err(error) => library.failures.push(error),
+            }
+        }
+        library
+    }
+}
