@@ -2,7 +2,7 @@
 
 use super::{EXIT_OK, EXIT_SOME_FAILED};
 use crate::motion::library::motion_files;
-use crate::motion::{Clip, Library, LoadError, LoadOptions, LoadProgress};
+use crate::motion::{Clip, Library, LoadFailure, LoadOptions, LoadProgress};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
@@ -68,9 +68,13 @@ impl InspectRecord {
         }
     }
 
-    pub fn from_error(error: &LoadError) -> Self {
+    pub fn from_failure(failure: &LoadFailure) -> Self {
+        Self::failed(&failure.file, failure.to_string())
+    }
+
+    fn failed(file: &std::path::Path, error: String) -> Self {
         Self {
-            file: error.path.display().to_string(),
+            file: file.display().to_string(),
             format: None,
             frames: None,
             frame_time_secs: None,
@@ -78,7 +82,7 @@ impl InspectRecord {
             up_axis: None,
             mapping: None,
             curves: Vec::new(),
-            error: Some(error.to_string()),
+            error: Some(error),
         }
     }
 }
@@ -101,18 +105,14 @@ pub fn inspect_paths(paths: &[PathBuf], options: &LoadOptions) -> Vec<InspectRec
             .clips
             .iter()
             .map(InspectRecord::from_clip)
-            .chain(library.failures.iter().map(InspectRecord::from_error))
+            .chain(library.failures.iter().map(InspectRecord::from_failure))
             .collect();
         entries.sort_by(|a, b| a.file.cmp(&b.file));
         if entries.is_empty() && motion_files(path).is_ok_and(|f| f.is_empty()) {
-            entries.push(InspectRecord {
-                error: Some(format!("{}: no .bvh or .amc files", path.display())),
-                ..InspectRecord::from_error(&LoadError::new(
-                    path,
-                    None,
-                    crate::motion::LoadErrorKind::UnsupportedFormat,
-                ))
-            });
+            entries.push(InspectRecord::failed(
+                path,
+                format!("{}: no .bvh or .amc files", path.display()),
+            ));
         }
         records.extend(entries);
     }

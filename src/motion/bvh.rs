@@ -70,7 +70,15 @@ fn parse_hierarchy(cursor: &mut Cursor<'_>) -> Result<Skeleton, ParseError> {
                     return Err(syntax(line, "JOINT or '}'", token));
                 }
                 if !is_root && open.is_empty() {
-                    return Err(syntax(line, "ROOT before any JOINT", token));
+                    if joints.is_empty() {
+                        return Err(syntax(line, "ROOT before any JOINT", token));
+                    }
+                    return Err(ParseError::at(
+                        line,
+                        LoadErrorKind::UnbalancedBraces(
+                            "JOINT outside every joint (a '}' too many before it?)".into(),
+                        ),
+                    ));
                 }
                 if open
                     .last()

@@ -15,11 +15,28 @@ pub struct LoadProgress {
     pub path: PathBuf,
 }
 
+/// A motion file that did not load. The error may name another file (the `.asf` of an AMC).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadFailure {
+    pub file: PathBuf,
+    pub error: LoadError,
+}
+
+impl std::fmt::Display for LoadFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.error.path == self.file {
+            write!(f, "{}", self.error)
+        } else {
+            write!(f, "{}: {}", self.file.display(), self.error)
+        }
+    }
+}
+
 /// The clips of a folder and the files that could not be read.
 #[derive(Debug, Clone, Default)]
 pub struct Library {
     pub clips: Vec<Clip>,
-    pub failures: Vec<LoadError>,
+    pub failures: Vec<LoadFailure>,
 }
 
 /// The motion files under a path (a file is its own list), sorted, recursively; `.bvh` and
@@ -84,7 +101,10 @@ impl Library {
             Err(error) => {
                 return Self {
                     clips: Vec::new(),
-                    failures: vec![error],
+                    failures: vec![LoadFailure {
+                        file: path.to_path_buf(),
+                        error,
+                    }],
                 };
             }
         };
@@ -97,7 +117,7 @@ impl Library {
         }
         let total = files.len();
         let done = AtomicUsize::new(0);
-        let results: Vec<Result<Clip, LoadError>> = files
+        let results: Vec<(PathBuf, Result<Clip, LoadError>)> = files
             .par_iter()
             .map(|file| {
                 let result = load_clip(file, options).map(|mut clip| {
@@ -114,14 +134,14 @@ impl Library {
                     total,
                     path: file.clone(),
                 });
-                result
+                (file.clone(), result)
             })
             .collect();
         let mut library = Self::default();
-        for result in results {
+        for (file, result) in results {
             match result {
                 Ok(clip) => library.clips.push(clip),
-                Err(error) => library.failures.push(error),
+                Err(error) => library.failures.push(LoadFailure { file, error }),
             }
         }
         library

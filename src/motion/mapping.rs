@@ -192,8 +192,10 @@ enum Side {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Role {
-    Wrist,
+    Shoulder,
     Elbow,
+    Wrist,
+    Hip,
     Knee,
     Ankle,
     Other,
@@ -233,6 +235,8 @@ const WRIST_WORDS: [&str; 2] = ["hand", "wrist"];
 const ELBOW_WORDS: [&str; 5] = ["forearm", "lowerarm", "elbow", "radius", "lowarm"];
 const KNEE_WORDS: [&str; 7] = ["knee", "leg", "lowerleg", "calf", "shin", "tibia", "lowleg"];
 const ANKLE_WORDS: [&str; 2] = ["foot", "ankle"];
+const SHOULDER_WORDS: [&str; 5] = ["upperarm", "arm", "shoulder", "humerus", "uparm"];
+const HIP_WORDS: [&str; 5] = ["upleg", "upperleg", "thigh", "hip", "femur"];
 /// Words that may follow a glued side letter (`lfemur`, `rhipjoint`).
 const GLUED_WORDS: [&str; 24] = [
     "hand", "wrist", "forearm", "lowerarm", "elbow", "radius", "knee", "leg", "lowerleg", "calf",
@@ -328,6 +332,10 @@ fn role(base: &str) -> Role {
         Role::Knee
     } else if is(&ANKLE_WORDS) {
         Role::Ankle
+    } else if is(&SHOULDER_WORDS) {
+        Role::Shoulder
+    } else if is(&HIP_WORDS) {
+        Role::Hip
     } else {
         Role::Other
     }
@@ -393,16 +401,34 @@ impl Rig<'_> {
         first_main
     }
 
-    /// (upper, middle, lower) of one limb: shoulder/elbow/wrist or hip/knee/ankle.
-    fn limb(&self, side: Side, middle: Role, lower: Role) -> [Option<usize>; 3] {
-        let mid = self
-            .by_role(side, middle)
-            .or_else(|| self.by_role(side, lower).and_then(|l| self.main_parent(l)));
+    fn side_of(&self, joint: usize) -> Option<Side> {
+        self.parts.get(joint).and_then(|p| p.side)
+    }
+
+    fn role_of(&self, joint: usize) -> Role {
+        self.parts.get(joint).map_or(Role::Other, |p| role(&p.base))
+    }
+
+    /// (upper, middle, lower) of one limb: shoulder/elbow/wrist or hip/knee/ankle. The middle
+    /// joint is found by name, else as the parent of a lower joint that is not itself named as
+    /// an upper joint; the upper joint is its nearest main ancestor and must be on the same side
+    /// (so a trunk joint is never taken for a hip); the lower joint its nearest descendant named
+    /// as one, not on the other side.
+    fn limb(&self, side: Side, upper: Role, middle: Role, lower: Role) -> [Option<usize>; 3] {
+        let mid = self.by_role(side, middle).or_else(|| {
+            self.by_role(side, lower)
+                .and_then(|l| self.main_parent(l))
+                .filter(|&m| self.side_of(m) == Some(side) && self.role_of(m) != upper)
+        });
         let Some(mid) = mid else {
-            return [None, None, None];
+            return [self.by_role(side, upper), None, self.by_role(side, lower)];
         };
-        let low = self.main_descendant(mid, lower);
-        let up = self.main_parent(mid);
+        let up = self
+            .main_parent(mid)
+            .filter(|&u| self.side_of(u) == Some(side));
+        let low = self
+            .main_descendant(mid, lower)
+            .filter(|&l| self.side_of(l).is_none_or(|s| s == side));
         [up, Some(mid), low]
     }
 }
@@ -454,12 +480,18 @@ pub fn map_joints(
                 [C::RHip, C::RKnee, C::RAnkle],
             ),
         ] {
-            for (canonical, joint) in arm.iter().zip(rig.limb(side, Role::Elbow, Role::Wrist)) {
+            for (canonical, joint) in
+                arm.iter()
+                    .zip(rig.limb(side, Role::Shoulder, Role::Elbow, Role::Wrist))
+            {
                 if let Some(j) = joint {
                     found.insert(*canonical, j);
                 }
             }
-            for (canonical, joint) in leg.iter().zip(rig.limb(side, Role::Knee, Role::Ankle)) {
+            for (canonical, joint) in
+                leg.iter()
+                    .zip(rig.limb(side, Role::Hip, Role::Knee, Role::Ankle))
+            {
                 if let Some(j) = joint {
                     found.insert(*canonical, j);
                 }

@@ -14,7 +14,7 @@ mod text;
 pub use clip::{Clip, LoadOptions, UpAxis, load_clip, load_motion, parse_bvh_text};
 pub use error::{LoadError, LoadErrorKind};
 pub use kinematics::{JointPositions, forward_kinematics};
-pub use library::{Library, LoadProgress};
+pub use library::{Library, LoadFailure, LoadProgress};
 pub use mapping::{CanonicalJoint, JointMapping, JointSource, UserMapping, map_joints};
 pub use skeleton::{Channel, Joint, Skeleton};
 

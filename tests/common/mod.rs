@@ -1,0 +1,54 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// The real motion-capture folder: `MOCURVE_DATA`, else `../shared/mocap` beside the repo.
+/// Returns None (and says why) when it is absent, except under CI, where that is a failure.
+pub fn mocap_dir() -> Option<PathBuf> {
+    let dir = match std::env::var_os("MOCURVE_DATA") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/mocap"),
+    };
+    if dir.join("bandai1").is_dir() {
+        return Some(dir);
+    }
+    let message = format!(
+        "real motion data not found at {} (set MOCURVE_DATA to the folder holding bandai1/ and odd/)",
+        dir.display()
+    );
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("{message}; CI needs it");
+    }
+    eprintln!("skipping: {message}");
+    None
+}
+
+/// The test data folder of this repository.
+pub fn test_data() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
+}
+
+/// The `Frames:` a BVH file declares, read without the parser under test.
+pub fn declared_frames(path: &std::path::Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("Frames:"))
+        .unwrap();
+    line.trim_start()["Frames:".len()..].trim().parse().unwrap()
+}
+
+/// Pearson correlation of two equal-length series.
+pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let ma = a.iter().sum::<f64>() / n;
+    let mb = b.iter().sum::<f64>() / n;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
