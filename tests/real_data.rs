@@ -1,6 +1,8 @@
 //! The loader on the real motion capture of ../shared/mocap: every file loads, and the curves
 //! obey physics.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
+
 mod common;
 
 use glam::{DQuat, DVec3, EulerRot};
