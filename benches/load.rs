@@ -4,7 +4,11 @@
 //! single-thread throughput (MB/s per core) from text already in memory, and the wall time of
 //! `Library::load` over the folder with all cores.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, reason = "benchmarks fail loudly")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "benchmarks fail loudly"
+)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mocurve::motion::{Clip, Library, LoadOptions, parse_bvh_text};
