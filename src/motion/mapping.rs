@@ -244,23 +244,32 @@ const GLUED_WORDS: [&str; 24] = [
     "thigh", "toes", "fingers", "thumb", "shoulder",
 ];
 
-/// Splits a name into lower-case words on separators and camelCase boundaries.
+/// Splits a name into lower-case words on separators and camelCase boundaries, where an
+/// upper-case run ends before its last letter if a lower-case one follows (`LHipJoint` ->
+/// l, hip, joint).
 fn words(name: &str) -> Vec<String> {
+    let chars: Vec<char> = name.chars().collect();
     let mut out = Vec::new();
     let mut current = String::new();
-    let mut previous_lower = false;
-    for c in name.chars() {
+    for (i, &c) in chars.iter().enumerate() {
         if !c.is_alphanumeric() {
             if !current.is_empty() {
                 out.push(std::mem::take(&mut current));
             }
-            previous_lower = false;
             continue;
         }
-        if c.is_uppercase() && previous_lower && !current.is_empty() {
+        let previous = i.checked_sub(1).and_then(|p| chars.get(p)).copied();
+        let next = chars.get(i + 1).copied();
+        let boundary = c.is_uppercase()
+            && !current.is_empty()
+            && previous.is_some_and(|p| {
+                p.is_lowercase()
+                    || p.is_ascii_digit()
+                    || (p.is_uppercase() && next.is_some_and(char::is_lowercase))
+            });
+        if boundary {
             out.push(std::mem::take(&mut current));
         }
-        previous_lower = c.is_lowercase() || c.is_ascii_digit();
         current.extend(c.to_lowercase());
     }
     if !current.is_empty() {
@@ -551,6 +560,9 @@ mod tests {
             ("RightUpLeg", Some(Side::Right), "upleg", false),
             ("upperarm.R", Some(Side::Right), "upperarm", false),
             ("Bip01 L Forearm", Some(Side::Left), "forearm", false),
+            ("LForeArm", Some(Side::Left), "forearm", false),
+            ("RFingers", Some(Side::Right), "fingers", false),
+            ("HIPS", None, "hips", false),
         ];
         for (name, side, base, aux) in cases {
             let parts = read_name(name);
