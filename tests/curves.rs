@@ -20,20 +20,46 @@ fn a_subset_and_an_extra_bone_give_the_same_angles_as_the_default_set() {
     let full = load_clip(&path, &LoadOptions::default()).unwrap();
     let legs = BoneSet::subset(&["r_shin", "l_thigh"])
         .unwrap()
-        .with(Bone::new("l_leg", CanonicalJoint::LHip, CanonicalJoint::LAnkle));
+        .with(Bone::new(
+            "l_leg",
+            CanonicalJoint::LHip,
+            CanonicalJoint::LAnkle,
+        ));
     let options = LoadOptions {
         bones: legs,
         ..LoadOptions::default()
     };
     let some = load_clip(&path, &options).unwrap();
     assert_eq!(some.curves.names(), ["l_thigh", "r_shin", "l_leg"]);
-    assert_eq!(some.curves.curve(0), full.curves.by_name("l_thigh").unwrap());
+    assert_eq!(
+        some.curves.curve(0),
+        full.curves.by_name("l_thigh").unwrap()
+    );
     assert_eq!(some.curves.curve(1), full.curves.by_name("r_shin").unwrap());
-    // The whole leg lies between thigh and shin directions: its angle is never outside both.
-    let (thigh, shin, leg) = (some.curves.curve(0), full.curves.by_name("l_shin").unwrap(), some.curves.curve(2));
-    for i in 0..leg.len() {
-        let (lo, hi) = (thigh[i].min(shin[i]), thigh[i].max(shin[i]));
-        assert!(leg[i] >= lo - 1e-9 && leg[i] <= hi + 1e-9, "frame {i}: {} not in [{lo}, {hi}]", leg[i]);
+    // The extra bone, recomputed from forward kinematics over the whole take.
+    let positions = full.motion.joint_positions();
+    let skeleton = &full.motion.skeleton;
+    let joint = |name: &str| skeleton.find(name).unwrap();
+    let (lh, rh, ls, rs, la) = (
+        joint("LeftHip"),
+        joint("RightHip"),
+        joint("LeftShoulder"),
+        joint("RightShoulder"),
+        joint("LeftAnkle"),
+    );
+    let leg = some.curves.curve(2);
+    for (f, angle) in leg.iter().enumerate() {
+        let p = |j: usize| positions.get(f, j).unwrap();
+        let trunk = (p(ls) + p(rs)) * 0.5 - (p(lh) + p(rh)) * 0.5;
+        let bone = p(la) - p(lh);
+        let expected = (trunk.dot(bone) / (trunk.length() * bone.length()))
+            .clamp(-1.0, 1.0)
+            .acos()
+            .to_degrees();
+        assert!(
+            (angle - expected).abs() < 1e-6,
+            "frame {f}: {angle} vs {expected}"
+        );
     }
     assert!(BoneSet::subset(&["l_tail"]).is_none());
     assert_eq!(BoneSet::default().len(), DEFAULT_BONE_NAMES.len());
