@@ -102,5 +102,6 @@ fn resampling_and_slicing_keep_the_curves() {
     assert_eq!(part.len(), 2);
     assert_eq!(part.curve(4), &clip.curves.curve(4)[1..3]);
     assert_eq!(clip.curves.slice(2..1_000_000).len(), n - 2);
-    assert!(clip.curves.slice(5..2).is_empty());
+    let (start, end) = (5, 2);
+    assert!(clip.curves.slice(start..end).is_empty());
 }
