@@ -6,3 +6,4 @@
 pub mod cli;
 pub mod curve;
 pub mod motion;
+pub mod search;

@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use mocurve::cli::{self, EXIT_USAGE};
+use mocurve::search::{BoundMode, CostMode, IndexParams, QueryKind};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -36,6 +37,64 @@ enum Command {
         #[arg(long, value_name = "F")]
         fps: Option<f64>,
     },
+    /// Find the motions of a library nearest to a query clip (exact unless --bound lowe-paper).
+    Query {
+        /// The library: a folder (searched recursively) or one file.
+        #[arg(long, value_name = "PATH")]
+        library: PathBuf,
+        /// The query clip.
+        #[arg(long, value_name = "FILE")]
+        query: PathBuf,
+        /// Use frames A..B of the query (end exclusive).
+        #[arg(long, value_name = "A..B")]
+        query_frames: Option<String>,
+        /// How many nearest motions.
+        #[arg(short = 'k', default_value_t = 1, conflicts_with = "range")]
+        k: usize,
+        /// Every motion within delta instead of the k nearest.
+        #[arg(long)]
+        range: bool,
+        /// Working length m.
+        #[arg(long, default_value_t = 128)]
+        length: usize,
+        /// Band: r = floor(epsilon * m).
+        #[arg(long, default_value_t = 0.2)]
+        epsilon: f64,
+        /// Envelope simplification threshold, degrees.
+        #[arg(long, default_value_t = 5.0)]
+        sigma_envelope: f64,
+        /// Curve simplification threshold, degrees.
+        #[arg(long, default_value_t = 10.0)]
+        sigma_curve: f64,
+        /// Range threshold, degrees per frame and curve.
+        #[arg(long, default_value_t = 10.0)]
+        delta: f64,
+        /// none | kim | keogh | lowe | lowe-paper | cascade
+        #[arg(long, default_value = "cascade")]
+        bound: String,
+        /// paper | abs | squared
+        #[arg(long, default_value = "paper")]
+        cost: String,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Keep the query's own file among the results.
+        #[arg(long)]
+        include_self: bool,
+        #[arg(long)]
+        json: bool,
+        #[arg(long, value_name = "FILE")]
+        mapping: Option<PathBuf>,
+        #[arg(long, value_name = "ASF")]
+        skeleton: Option<PathBuf>,
+        #[arg(long, value_name = "F")]
+        fps: Option<f64>,
+    },
+}
+
+fn usage(error: impl std::fmt::Display) -> ExitCode {
+    eprintln!("mocurve: {error}");
+    ExitCode::from(EXIT_USAGE)
 }
 
 fn main() -> ExitCode {
@@ -58,10 +117,84 @@ fn main() -> ExitCode {
             let records = cli::inspect::inspect_paths(&paths, &options);
             match cli::inspect::print(&records, json, &mut std::io::stdout().lock()) {
                 Ok(code) => ExitCode::from(code),
-                Err(error) => {
-                    eprintln!("mocurve: {error}");
-                    ExitCode::from(EXIT_USAGE)
+                Err(error) => usage(error),
+            }
+        }
+        Command::Query {
+            library,
+            query,
+            query_frames,
+            k,
+            range,
+            length,
+            epsilon,
+            sigma_envelope,
+            sigma_curve,
+            delta,
+            bound,
+            cost,
+            threads,
+            include_self,
+            json,
+            mapping,
+            skeleton,
+            fps,
+        } => {
+            let options = match cli::load_options(mapping.as_deref(), skeleton.as_deref(), fps) {
+                Ok(options) => options,
+                Err(error) => return usage(error),
+            };
+            let Some(bound) = BoundMode::from_name(&bound) else {
+                return usage(format!(
+                    "--bound {bound}: expected none, kim, keogh, lowe, lowe-paper or cascade"
+                ));
+            };
+            let cost = match cost.as_str() {
+                "paper" => CostMode::Paper,
+                "abs" => CostMode::Abs,
+                "squared" => CostMode::Squared,
+                other => return usage(format!("--cost {other}: expected paper, abs or squared")),
+            };
+            let frames = match query_frames
+                .as_deref()
+                .map(cli::query::parse_frames)
+                .transpose()
+            {
+                Ok(f) => f,
+                Err(error) => return usage(error),
+            };
+            if !range && k == 0 {
+                return usage("-k 0: k must be at least 1");
+            }
+            let args = cli::query::QueryArgs {
+                library,
+                query,
+                frames,
+                kind: if range {
+                    QueryKind::Range
+                } else {
+                    QueryKind::Nearest(k)
+                },
+                params: IndexParams {
+                    length,
+                    epsilon,
+                    sigma_envelope,
+                    sigma_curve,
+                },
+                delta,
+                bound,
+                cost,
+                threads,
+                include_self,
+            };
+            match cli::query::run(&args, &options) {
+                Ok((report, code)) => {
+                    match cli::query::print(&report, json, &mut std::io::stdout().lock()) {
+                        Ok(()) => ExitCode::from(code),
+                        Err(error) => usage(error),
+                    }
                 }
+                Err(error) => usage(error),
             }
         }
     }

@@ -1,6 +1,7 @@
 //! The command line's commands; `main.rs` only parses arguments and calls these.
 
 pub mod inspect;
+pub mod query;
 
 use crate::motion::{LoadOptions, UserMapping};
 use std::path::Path;

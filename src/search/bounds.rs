@@ -1,0 +1,230 @@
+//! Lower bounds of cDTW (SPEC §4, §7): LB_Kim, LB_Keogh, the time-aware bound for the paper's
+//! cost, and LB_Keogh_Lowe in the paper's (approximate) and the exact form.
+
+use super::params::CostMode;
+use crate::curve::envelope::Envelope;
+use crate::curve::geometry::{Polyline, outlier_area};
+
+/// LB_Kim with first and last points: every warping path holds (0,0) and (m-1,m-1), where
+/// the time term is zero.
+pub fn lb_kim(a: &[f64], b: &[f64], cost: CostMode) -> f64 {
+    let (Some(a0), Some(b0), Some(an), Some(bn)) = (a.first(), b.first(), a.last(), b.last())
+    else {
+        return 0.0;
+    };
+    let first = cost.value_cost(a0 - b0);
+    if a.len() < 2 {
+        return first;
+    }
+    first + cost.value_cost(an - bn)
+}
+
+/// The distance from `v` to the interval [lo, hi].
+#[inline(always)]
+fn outside(v: f64, lo: f64, hi: f64) -> f64 {
+    if v > hi {
+        v - hi
+    } else if v < lo {
+        lo - v
+    } else {
+        0.0
+    }
+}
+
+/// LB_Keogh(C, V) = sum_i dist(v_i, [L_i, U_i]) (SPEC §4), with the squared cost summing squared
+/// distances. Checks `abandon_above` once per block of samples, so the inner loop stays
+/// branch-free (and vectorises); a result above it may be partial.
+pub fn lb_keogh(envelope: &Envelope, v: &[f64], cost: CostMode, abandon_above: f64) -> f64 {
+    const BLOCK: usize = 64;
+    let squared = cost == CostMode::Squared;
+    let n = v.len().min(envelope.upper.len()).min(envelope.lower.len());
+    let mut sum = 0.0;
+    let mut start = 0;
+    while start < n {
+        let end = (start + BLOCK).min(n);
+        sum += if squared {
+            outside_sum::<true>(
+                &v[start..end],
+                &envelope.upper[start..end],
+                &envelope.lower[start..end],
+            )
+        } else {
+            outside_sum::<false>(
+                &v[start..end],
+                &envelope.upper[start..end],
+                &envelope.lower[start..end],
+            )
+        };
+        if sum > abandon_above {
+            return sum;
+        }
+        start = end;
+    }
+    sum
+}
+
+/// Sum of the (squared) distances of v outside [lo, hi], in eight partial sums so that the
+/// additions do not wait on each other (and vectorise).
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+fn outside_sum<const SQUARED: bool>(v: &[f64], hi: &[f64], lo: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.len() / 8;
+    for c in 0..chunks {
+        let (vs, hs, ls) = (
+            &v[c * 8..c * 8 + 8],
+            &hi[c * 8..c * 8 + 8],
+            &lo[c * 8..c * 8 + 8],
+        );
+        for l in 0..8 {
+            // U >= L, so at most one of the two is positive.
+            let d = positive(vs[l] - hs[l]) + positive(ls[l] - vs[l]);
+            acc[l] += if SQUARED { d * d } else { d };
+        }
+    }
+    let mut sum: f64 = acc.iter().sum();
+    for i in chunks * 8..v.len() {
+        let d = positive(v[i] - hi[i]) + positive(lo[i] - v[i]);
+        sum += if SQUARED { d * d } else { d };
+    }
+    sum
+}
+
+#[inline(always)]
+fn positive(x: f64) -> f64 {
+    if x > 0.0 { x } else { 0.0 }
+}
+
+/// The time-aware bound for costs with a time term (SPEC §4): each row i of a path pays at least
+/// min over k of dist(v_i, [L^k_i, U^k_i]) + w_t * k, with U^k, L^k the envelopes of `q` of
+/// radius k <= r grown one step at a time. Never below LB_Keogh; equals it when w_t = 0.
+pub fn lb_time_aware(q: &[f64], v: &[f64], r: usize, cost: CostMode, abandon_above: f64) -> f64 {
+    let wt = cost.time_weight();
+    let m = q.len().min(v.len());
+    let mut sum = 0.0;
+    for i in 0..m {
+        let x = v[i];
+        let (mut lo, mut hi) = (q[i], q[i]);
+        let mut best = cost.value_cost(outside(x, lo, hi));
+        let mut k = 1;
+        while k <= r && wt * (k as f64) < best {
+            if let Some(&p) = i.checked_sub(k).and_then(|j| q.get(j)) {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            if let Some(&p) = q.get(i + k) {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            best = best.min(cost.value_cost(outside(x, lo, hi)) + wt * k as f64);
+            k += 1;
+        }
+        sum += best;
+        if sum > abandon_above {
+            return sum;
+        }
+    }
+    sum
+}
+
+/// The simplified form of a curve or envelope that LB_Keogh_Lowe works on.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoweShape {
+    /// Lowe-simplified curve (sigma_c) and its largest vertical error e.
+    pub curve: Polyline,
+    pub curve_error: f64,
+    /// Modified-Lowe simplified upper and lower envelopes (sigma_e).
+    pub upper: Polyline,
+    pub lower: Polyline,
+}
+
+/// The paper's LB_Keogh_Lowe (SPEC §7): the outlier area S(V̄, Û, L̂) of one curve's simplified
+/// form against the other's simplified envelope. NOT a guaranteed lower bound.
+pub fn lb_keogh_lowe_paper(candidate: &LoweShape, envelope_of: &LoweShape) -> f64 {
+    outlier_area(&candidate.curve, &envelope_of.upper, &envelope_of.lower)
+}
+
+/// The exact LB_Keogh_Lowe (SPEC §7): max(0, S(V̄, Û, L̂) - e_V * span), a true lower bound of
+/// LB_Keogh and so of cDTW. With the squared cost the area bounds the sum of outside distances,
+/// and by Cauchy-Schwarz its square over m bounds the sum of their squares.
+pub fn lb_keogh_lowe(
+    candidate: &LoweShape,
+    envelope_of: &LoweShape,
+    m: usize,
+    cost: CostMode,
+) -> f64 {
+    let span = match (candidate.curve.t.first(), candidate.curve.t.last()) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    };
+    let area =
+        (lb_keogh_lowe_paper(candidate, envelope_of) - candidate.curve_error * span).max(0.0);
+    match cost {
+        CostMode::Squared => area * area / m.max(1) as f64,
+        CostMode::Paper | CostMode::Abs => area,
+    }
+}
+
+/// A relaxation of the time-aware bound that costs O(m log r) per candidate instead of
+/// O(m r): offsets k are grouped in levels [k_l, k_{l+1}) (0, 1, 2, 4, 8, ...); a cell at an
+/// offset in level l costs at least dist(v_i, envelope of radius k_{l+1} - 1) + w_t * k_l, so
+/// each row pays at least the minimum of that over the levels. Below the exact time-aware bound,
+/// never below LB_Keogh (the last level is the full band at the largest offset... plus its time).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TimeLevels {
+    /// (k_l, envelope of radius k_{l+1} - 1) for each level.
+    levels: Vec<(usize, Envelope)>,
+    time_weight: f64,
+}
+
+impl TimeLevels {
+    /// The levels of curve `q` for band radius `r`.
+    pub fn new(q: &[f64], r: usize, cost: CostMode) -> Self {
+        let mut starts = vec![0usize];
+        let mut k = 1;
+        while k <= r {
+            starts.push(k);
+            k *= 2;
+        }
+        let levels = starts
+            .iter()
+            .enumerate()
+            .map(|(l, &start)| {
+                let radius = starts.get(l + 1).map_or(r, |&next| next - 1);
+                (start, Envelope::new(q, radius))
+            })
+            .collect();
+        Self {
+            levels,
+            time_weight: cost.time_weight(),
+        }
+    }
+
+    /// The bound for rows `v`, using `scratch` (resized to v's length).
+    pub fn bound(&self, v: &[f64], cost: CostMode, scratch: &mut Vec<f64>) -> f64 {
+        scratch.clear();
+        scratch.resize(v.len(), f64::INFINITY);
+        let squared = cost == CostMode::Squared;
+        for (start, envelope) in &self.levels {
+            let time = self.time_weight * *start as f64;
+            for (((acc, &x), &hi), &lo) in scratch
+                .iter_mut()
+                .zip(v)
+                .zip(&envelope.upper)
+                .zip(&envelope.lower)
+            {
+                let d = positive(x - hi) + positive(lo - x);
+                let c = if squared { d * d } else { d } + time;
+                *acc = if c < *acc { c } else { *acc };
+            }
+        }
+        let mut partial = [0.0f64; 8];
+        let chunks = scratch.chunks_exact(8);
+        let rest: f64 = chunks.remainder().iter().sum();
+        for chunk in chunks {
+            for (p, x) in partial.iter_mut().zip(chunk) {
+                *p += x;
+            }
+        }
+        partial.iter().sum::<f64>() + rest
+    }
+}

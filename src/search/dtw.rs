@@ -1,0 +1,629 @@
+//! Constrained dynamic time warping (SPEC §3, paper §4.2).
+//!
+//! D(0,0) = c(0,0); D(i,j) = c(i,j) + min(D(i-1,j), D(i,j-1), D(i-1,j-1)) inside the band
+//! |i-j| <= r, infinity outside; cDTW = D(m-1, m-1). Rows run over the first curve.
+
+use super::params::CostMode;
+
+/// cDTW of two equal-length curves with band radius `r`, abandoning (returning infinity) as
+/// soon as a whole row exceeds `abandon_above`: every path crosses every row and costs are
+/// never negative, so the result could only be larger.
+///
+/// ```
+/// use mocurve::search::dtw::cdtw;
+/// use mocurve::search::params::CostMode;
+/// let a = [0.0, 1.0, 2.0, 3.0];
+/// let b = [0.0, 0.0, 1.0, 2.0];
+/// // The band lets b lag by one frame: only the last point is left to pay for.
+/// assert_eq!(cdtw(&a, &b, 1, CostMode::Abs, f64::INFINITY), 1.0);
+/// ```
+pub fn cdtw(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) -> f64 {
+    cdtw_with_tails(a, b, r, cost, abandon_above, None)
+}
+
+/// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` is a lower
+/// bound of the cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` the
+/// same for columns j.. of b; both have m + 1 entries, the last 0. A cell (i, j) abandons
+/// when D(i, j) + max(rows[i+1], cols[j+1]) exceeds the threshold, long before D alone does.
+#[derive(Debug, Clone, Copy)]
+pub struct Tails<'a> {
+    pub rows: &'a [f64],
+    pub cols: &'a [f64],
+}
+
+/// cDTW with early abandoning helped by [`Tails`].
+pub fn cdtw_with_tails(
+    a: &[f64],
+    b: &[f64],
+    r: usize,
+    cost: CostMode,
+    abandon_above: f64,
+    tails: Option<Tails<'_>>,
+) -> f64 {
+    let m = a.len().min(b.len());
+    let tails = tails.filter(|t| t.rows.len() > m && t.cols.len() > m);
+    match cost {
+        CostMode::Paper => diagonal::<1>(a, b, r, abandon_above, tails),
+        CostMode::Abs => diagonal::<0>(a, b, r, abandon_above, tails),
+        CostMode::Squared => diagonal::<2>(a, b, r, abandon_above, tails),
+    }
+}
+
+/// min for numbers that are never NaN: one instruction, where f64::min also handles NaN.
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// The local cost for a cost code: 0 abs, 1 paper (abs + time), 2 squared.
+#[inline(always)]
+fn local<const C: u8>(d: f64, time: f64) -> f64 {
+    match C {
+        2 => d * d,
+        1 => d.abs() + time,
+        _ => d.abs(),
+    }
+}
+
+/// cDTW along anti-diagonals s = i + j: the cells of one anti-diagonal do not depend on each
+/// other, so the inner loop has no carried dependency and vectorises, where the row-wise
+/// recurrence waits on D(i, j-1) at every cell. Every cell is computed with the same
+/// expression as [`cdtw_rows`] (c + min(min(diag, up), left)), so results are identical.
+/// A path visits at least one of any two consecutive anti-diagonals, so it abandons once two
+/// in a row exceed the threshold.
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+fn diagonal<const C: u8>(
+    a: &[f64],
+    b: &[f64],
+    r: usize,
+    abandon_above: f64,
+    tails: Option<Tails<'_>>,
+) -> f64 {
+    let m = a.len().min(b.len());
+    if m == 0 {
+        return 0.0;
+    }
+    let (a, b) = (&a[..m], &b[..m]);
+    if r == 0 {
+        // Only the diagonal: odd anti-diagonals are empty.
+        let mut sum = 0.0;
+        for (&x, &y) in a.iter().zip(b) {
+            sum += local::<C>(x - y, 0.0);
+            if sum > abandon_above {
+                return f64::INFINITY;
+            }
+        }
+        return sum;
+    }
+    SCRATCH.with(|cell| {
+        let mut scratch = cell.borrow_mut();
+        let Scratch {
+            rev,
+            cols_rev,
+            d2,
+            d1,
+            d0,
+        } = &mut *scratch;
+        if let Some(t) = tails {
+            cols_rev.clear();
+            cols_rev.extend(t.cols[..=m].iter().rev());
+        }
+        let tails = tails.map(|t| (t.rows, cols_rev.as_slice()));
+        diagonal_in::<C>(a, b, r, abandon_above, tails, rev, d2, d1, d0)
+    })
+}
+
+/// Buffers reused by one thread's successive cDTWs.
+#[derive(Default)]
+struct Scratch {
+    rev: Vec<f64>,
+    cols_rev: Vec<f64>,
+    d2: Vec<f64>,
+    d1: Vec<f64>,
+    d0: Vec<f64>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the kernel's buffers, passed apart for the borrow checker"
+)]
+#[inline(always)]
+fn diagonal_in<const C: u8>(
+    a: &[f64],
+    b: &[f64],
+    r: usize,
+    abandon_above: f64,
+    tails: Option<(&[f64], &[f64])>,
+    rev: &mut Vec<f64>,
+    d2: &mut Vec<f64>,
+    d1: &mut Vec<f64>,
+    d0: &mut Vec<f64>,
+) -> f64 {
+    let m = a.len();
+    // b reversed, so that b[s - i] runs forward with i.
+    rev.clear();
+    rev.extend(b.iter().rev());
+    // Three rolling anti-diagonals indexed by i + 1 (index 0 and the ends stay infinite).
+    for buffer in [&mut *d2, &mut *d1, &mut *d0] {
+        buffer.clear();
+        buffer.resize(m + 2, f64::INFINITY);
+    }
+    d1[1] = local::<C>(a[0] - b[0], 0.0);
+    let checking = abandon_above.is_finite();
+    let mut previous_min = d1[1];
+    if previous_min > abandon_above {
+        return f64::INFINITY;
+    }
+    for s in 1..=2 * (m - 1) {
+        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+        let hi = s.min(m - 1).min((s + r) / 2);
+        let n = hi + 1 - lo;
+        let out = &mut d0[lo + 1..lo + 1 + n];
+        let up = &d1[lo..lo + n];
+        let left = &d1[lo + 1..lo + 1 + n];
+        let diag = &d2[lo..lo + n];
+        let ai = &a[lo..lo + n];
+        let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
+        // |i - j| = |2i - s| = |2k - c| for the k-th cell of the diagonal.
+        let c = (s - 2 * lo) as i32;
+        for (k, (((((o, &u), &l), &dg), &x), &y)) in out
+            .iter_mut()
+            .zip(up)
+            .zip(left)
+            .zip(diag)
+            .zip(ai)
+            .zip(bj)
+            .enumerate()
+        {
+            let time = (2 * k as i32 - c).abs() as f64;
+            *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
+        }
+        let out = &d0[lo + 1..lo + 1 + n];
+        let row_min = match (checking, tails) {
+            (false, _) => f64::INFINITY,
+            (true, None) => out.iter().fold(f64::INFINITY, |acc, &v| fmin(acc, v)),
+            (true, Some((rows, cols_rev))) => {
+                // Cell k is (i, j) = (lo + k, s - lo - k): rows[i + 1], and cols[j + 1], which
+                // is cols_rev[m - 1 - s + i].
+                let rr = &rows[lo + 1..lo + 1 + n];
+                let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
+                out.iter()
+                    .zip(rr)
+                    .zip(cc)
+                    .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
+                        fmin(acc, v + if x > y { x } else { y })
+                    })
+            }
+        };
+        d0[lo] = f64::INFINITY;
+        d0[hi + 2] = f64::INFINITY;
+        if checking && row_min > abandon_above && previous_min > abandon_above {
+            return f64::INFINITY;
+        }
+        previous_min = row_min;
+        std::mem::swap(d2, d1);
+        std::mem::swap(d1, d0);
+    }
+    d1[m]
+}
+
+/// The row-wise recurrence (reference for the anti-diagonal kernel).
+#[allow(clippy::needless_range_loop, reason = "i is a row as well as an index")]
+pub fn cdtw_rows(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) -> f64 {
+    let m = a.len().min(b.len());
+    if m == 0 {
+        return 0.0;
+    }
+    let wt = cost.time_weight();
+    // Column j lives at index j + 1; index 0 is a permanent infinity.
+    let mut prev = vec![f64::INFINITY; m + 1];
+    let mut cur = vec![f64::INFINITY; m + 1];
+    // Row 0: only moves along j.
+    let hi0 = r.min(m - 1);
+    let mut acc = 0.0;
+    let mut row_min = f64::INFINITY;
+    for j in 0..=hi0 {
+        acc += cost.value_cost(a[0] - b[j]) + wt * j as f64;
+        prev[j + 1] = acc;
+        row_min = row_min.min(acc);
+    }
+    if row_min > abandon_above {
+        return f64::INFINITY;
+    }
+    for i in 1..m {
+        let lo = i.saturating_sub(r);
+        let hi = (i + r).min(m - 1);
+        let ai = a[i];
+        cur[lo] = f64::INFINITY;
+        let mut left = f64::INFINITY;
+        let mut row_min = f64::INFINITY;
+        let cells = &mut cur[lo + 1..=hi + 1];
+        let diag = &prev[lo..=hi];
+        let up = &prev[lo + 1..=hi + 1];
+        let bs = &b[lo..=hi];
+        for (k, (((out, &d), &u), &bj)) in cells.iter_mut().zip(diag).zip(up).zip(bs).enumerate() {
+            let j = lo + k;
+            let c = cost.value_cost(ai - bj) + wt * i.abs_diff(j) as f64;
+            let best = fmin(fmin(d, u), left);
+            let v = c + best;
+            *out = v;
+            left = v;
+            row_min = row_min.min(v);
+        }
+        if row_min > abandon_above {
+            return f64::INFINITY;
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[m]
+}
+
+/// Lanes of the batched kernel.
+pub const LANES: usize = 4;
+
+/// cDTW of one curve against `LANES` others at once, without abandoning: the brute-force
+/// kernel. Each lane is computed exactly as [`cdtw`] computes it, so results are identical;
+/// the lanes are independent chains, which the processor overlaps (and the compiler may
+/// vectorise).
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+#[allow(clippy::needless_range_loop, reason = "i is a row as well as an index")]
+pub fn cdtw_lanes(a: &[f64], others: [&[f64]; LANES], r: usize, cost: CostMode) -> [f64; LANES] {
+    let m = others.iter().fold(a.len(), |n, o| n.min(o.len()));
+    if m == 0 {
+        return [0.0; LANES];
+    }
+    let wt = cost.time_weight();
+    // Transposed candidates: b[j] holds the lanes' values at j.
+    let b: Vec<[f64; LANES]> = (0..m)
+        .map(|j| std::array::from_fn(|l| others[l][j]))
+        .collect();
+    let inf = [f64::INFINITY; LANES];
+    let mut prev = vec![inf; m + 1];
+    let mut cur = vec![inf; m + 1];
+    let hi0 = r.min(m - 1);
+    let mut acc = [0.0; LANES];
+    for j in 0..=hi0 {
+        for l in 0..LANES {
+            acc[l] += cost.value_cost(a[0] - b[j][l]) + wt * j as f64;
+        }
+        prev[j + 1] = acc;
+    }
+    for i in 1..m {
+        let lo = i.saturating_sub(r);
+        let hi = (i + r).min(m - 1);
+        let ai = a[i];
+        cur[lo] = inf;
+        let mut left = inf;
+        let cells = &mut cur[lo + 1..=hi + 1];
+        let diag = &prev[lo..=hi];
+        let up = &prev[lo + 1..=hi + 1];
+        let bs = &b[lo..=hi];
+        for (k, (((out, d), u), bj)) in cells.iter_mut().zip(diag).zip(up).zip(bs).enumerate() {
+            let time = wt * i.abs_diff(lo + k) as f64;
+            let mut v = [0.0; LANES];
+            for l in 0..LANES {
+                let c = cost.value_cost(ai - bj[l]) + time;
+                v[l] = c + fmin(fmin(d[l], u[l]), left[l]);
+            }
+            *out = v;
+            left = v;
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[m]
+}
+
+/// A warping path from (0,0) to (m-1,m-1) with its cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarpingPath {
+    pub distance: f64,
+    /// (i, j) cells, first to last.
+    pub cells: Vec<(usize, usize)>,
+}
+
+/// cDTW with its optimal warping path (for the explorer's alignment view). O(m * (2r+1))
+/// memory.
+pub fn warping_path(a: &[f64], b: &[f64], r: usize, cost: CostMode) -> WarpingPath {
+    let m = a.len().min(b.len());
+    if m == 0 {
+        return WarpingPath {
+            distance: 0.0,
+            cells: Vec::new(),
+        };
+    }
+    let wt = cost.time_weight();
+    let width = 2 * r + 1;
+    let mut d = vec![f64::INFINITY; m * width];
+    // D(i, j) inside the band, infinity outside (or off the matrix).
+    let get = |d: &[f64], i: Option<usize>, j: Option<usize>| -> f64 {
+        match (i, j) {
+            (Some(i), Some(j)) if i.abs_diff(j) <= r && i < m && j < m => d[i * width + j + r - i],
+            _ => f64::INFINITY,
+        }
+    };
+    for i in 0..m {
+        for j in i.saturating_sub(r)..=(i + r).min(m - 1) {
+            let c = cost.value_cost(a[i] - b[j]) + wt * i.abs_diff(j) as f64;
+            let best = if i == 0 && j == 0 {
+                0.0
+            } else {
+                let (pi, pj) = (i.checked_sub(1), j.checked_sub(1));
+                get(&d, pi, Some(j))
+                    .min(get(&d, Some(i), pj))
+                    .min(get(&d, pi, pj))
+            };
+            d[i * width + j + r - i] = c + best;
+        }
+    }
+    let mut cells = vec![(m - 1, m - 1)];
+    let (mut i, mut j) = (m - 1, m - 1);
+    while i > 0 || j > 0 {
+        let (pi, pj) = (i.checked_sub(1), j.checked_sub(1));
+        let options = [(pi, pj), (pi, Some(j)), (Some(i), pj)];
+        let Some((ni, nj)) =
+            options
+                .iter()
+                .filter_map(|&(x, y)| Some((x?, y?)))
+                .min_by(|&(x1, y1), &(x2, y2)| {
+                    get(&d, Some(x1), Some(y1)).total_cmp(&get(&d, Some(x2), Some(y2)))
+                })
+        else {
+            break;
+        };
+        i = ni;
+        j = nj;
+        cells.push((i, j));
+    }
+    cells.reverse();
+    WarpingPath {
+        distance: get(&d, Some(m - 1), Some(m - 1)),
+        cells,
+    }
+}
+
+/// Full DTW by the textbook O(m^2) recurrence, with no band: the reference for epsilon = 1.
+pub fn naive_dtw(a: &[f64], b: &[f64], cost: CostMode) -> f64 {
+    let (n, m) = (a.len(), b.len());
+    if n == 0 || m == 0 {
+        return 0.0;
+    }
+    let wt = cost.time_weight();
+    let mut d = vec![vec![f64::INFINITY; m]; n];
+    for i in 0..n {
+        for j in 0..m {
+            let c = cost.value_cost(a[i] - b[j]) + wt * i.abs_diff(j) as f64;
+            let best = if i == 0 && j == 0 {
+                0.0
+            } else {
+                let mut best = f64::INFINITY;
+                if i > 0 {
+                    best = best.min(d[i - 1][j]);
+                }
+                if j > 0 {
+                    best = best.min(d[i][j - 1]);
+                }
+                if i > 0 && j > 0 {
+                    best = best.min(d[i - 1][j - 1]);
+                }
+                best
+            };
+            d[i][j] = c + best;
+        }
+    }
+    d[n - 1][m - 1]
+}
+
+/// Dependent (multi-dimensional) cDTW: one warping path shared by all curves; the cost of a
+/// cell is the weighted sum of the curves' value costs plus one time term (SPEC §3).
+pub fn dependent_cdtw(
+    a: &[&[f64]],
+    b: &[&[f64]],
+    weights: &[f64],
+    r: usize,
+    cost: CostMode,
+    abandon_above: f64,
+) -> f64 {
+    let m = a.iter().chain(b.iter()).map(|c| c.len()).min().unwrap_or(0);
+    if m == 0 {
+        return 0.0;
+    }
+    let wt = cost.time_weight();
+    let cell = |i: usize, j: usize| -> f64 {
+        let mut c = wt * i.abs_diff(j) as f64;
+        for (k, (ca, cb)) in a.iter().zip(b).enumerate() {
+            c += weights.get(k).copied().unwrap_or(1.0) * cost.value_cost(ca[i] - cb[j]);
+        }
+        c
+    };
+    let mut prev = vec![f64::INFINITY; m + 1];
+    let mut cur = vec![f64::INFINITY; m + 1];
+    let mut acc = 0.0;
+    let mut row_min = f64::INFINITY;
+    for j in 0..=r.min(m - 1) {
+        acc += cell(0, j);
+        prev[j + 1] = acc;
+        row_min = row_min.min(acc);
+    }
+    if row_min > abandon_above {
+        return f64::INFINITY;
+    }
+    for i in 1..m {
+        let lo = i.saturating_sub(r);
+        let hi = (i + r).min(m - 1);
+        cur[lo] = f64::INFINITY;
+        let mut left = f64::INFINITY;
+        let mut row_min = f64::INFINITY;
+        for j in lo..=hi {
+            let v = cell(i, j) + prev[j].min(prev[j + 1]).min(left);
+            cur[j + 1] = v;
+            left = v;
+            row_min = row_min.min(v);
+        }
+        if row_min > abandon_above {
+            return f64::INFINITY;
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[m]
+}
+
+/// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
+/// by anti-diagonal in lockstep, abandoning (None) as soon as the sum of the curves' partial
+/// lower bounds passes `abandon_above`. Curve k's partial bound after anti-diagonal s is the
+/// smaller of its last two anti-diagonals' min of D(i,j) + max(rows[i+1], cols[j+1]), since its
+/// path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
+/// candidate as soon as its total is known to lose, instead of after its first curves have run
+/// to the end. Each curve's cells are computed as [`cdtw`] computes them, and the curves are
+/// summed in order, so a completed result equals the sum of [`cdtw`]s.
+pub fn cdtw_sum(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    cost: CostMode,
+    abandon_above: f64,
+) -> Option<f64> {
+    match cost {
+        CostMode::Paper => lockstep::<1>(pairs, r, abandon_above),
+        CostMode::Abs => lockstep::<0>(pairs, r, abandon_above),
+        CostMode::Squared => lockstep::<2>(pairs, r, abandon_above),
+    }
+}
+
+/// The state of one curve pair in [`lockstep`].
+struct Lane<'a> {
+    a: &'a [f64],
+    rev: Vec<f64>,
+    rows: &'a [f64],
+    cols_rev: Vec<f64>,
+    weight: f64,
+    d2: Vec<f64>,
+    d1: Vec<f64>,
+    d0: Vec<f64>,
+    previous_bound: f64,
+}
+
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+fn lockstep<const C: u8>(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    abandon_above: f64,
+) -> Option<f64> {
+    let m = pairs
+        .iter()
+        .map(|(a, b, _, _)| a.len().min(b.len()))
+        .min()
+        .unwrap_or(0);
+    if m == 0
+        || r == 0
+        || pairs
+            .iter()
+            .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
+    {
+        // Degenerate shapes: curve by curve.
+        let mut total = 0.0;
+        for (a, b, w, _) in pairs {
+            total += w * cdtw(
+                a,
+                b,
+                r,
+                if C == 1 {
+                    CostMode::Paper
+                } else if C == 2 {
+                    CostMode::Squared
+                } else {
+                    CostMode::Abs
+                },
+                f64::INFINITY,
+            );
+        }
+        return (total <= abandon_above).then_some(total);
+    }
+    // Partial bounds and the final sum round differently: never abandon on rounding alone.
+    let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
+    let mut lanes: Vec<Lane<'_>> = pairs
+        .iter()
+        .map(|&(a, b, weight, tails)| {
+            let mut lane = Lane {
+                a: &a[..m],
+                rev: b[..m].iter().rev().copied().collect(),
+                rows: tails.rows,
+                cols_rev: tails.cols[..=m].iter().rev().copied().collect(),
+                weight,
+                d2: vec![f64::INFINITY; m + 2],
+                d1: vec![f64::INFINITY; m + 2],
+                d0: vec![f64::INFINITY; m + 2],
+                previous_bound: 0.0,
+            };
+            lane.d1[1] = local::<C>(a[0] - b[0], 0.0);
+            lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
+            lane
+        })
+        .collect();
+    for s in 1..=2 * (m - 1) {
+        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+        let hi = s.min(m - 1).min((s + r) / 2);
+        let n = hi + 1 - lo;
+        let c = (s - 2 * lo) as i32;
+        let mut total_bound = 0.0;
+        for lane in lanes.iter_mut() {
+            let Lane {
+                a,
+                rev,
+                rows,
+                cols_rev,
+                weight,
+                d2,
+                d1,
+                d0,
+                previous_bound,
+            } = lane;
+            {
+                let out = &mut d0[lo + 1..lo + 1 + n];
+                let up = &d1[lo..lo + n];
+                let left = &d1[lo + 1..lo + 1 + n];
+                let diag = &d2[lo..lo + n];
+                let ai = &a[lo..lo + n];
+                let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
+                for (k, (((((o, &u), &l), &dg), &x), &y)) in out
+                    .iter_mut()
+                    .zip(up)
+                    .zip(left)
+                    .zip(diag)
+                    .zip(ai)
+                    .zip(bj)
+                    .enumerate()
+                {
+                    let time = (2 * k as i32 - c).abs() as f64;
+                    *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
+                }
+            }
+            let out = &d0[lo + 1..lo + 1 + n];
+            let rr = &rows[lo + 1..lo + 1 + n];
+            let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
+            let bound = out
+                .iter()
+                .zip(rr)
+                .zip(cc)
+                .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
+                    fmin(acc, v + if x > y { x } else { y })
+                });
+            total_bound += *weight * fmin(bound, *previous_bound);
+            *previous_bound = bound;
+            d0[lo] = f64::INFINITY;
+            d0[hi + 2] = f64::INFINITY;
+            std::mem::swap(d2, d1);
+            std::mem::swap(d1, d0);
+        }
+        if total_bound > abandon_bound {
+            return None;
+        }
+    }
+    let mut total = 0.0;
+    for lane in &lanes {
+        total += lane.weight * lane.d1[m];
+    }
+    (total <= abandon_above).then_some(total)
+}

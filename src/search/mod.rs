@@ -1,0 +1,15 @@
+//! The search engine (SPEC §3–8): cDTW, lower bounds, the per-motion index and the scan.
+//! It knows nothing of any user interface.
+
+pub mod bounds;
+pub mod dataset;
+pub mod dtw;
+pub mod index;
+pub mod params;
+pub mod scan;
+
+pub use index::{MotionFeatures, SearchIndex};
+pub use params::{BoundMode, CostMode, IndexParams, SearchError};
+pub use scan::{
+    Match, NoSink, QueryKind, ScanOptions, ScanResult, ScanSink, ScanStats, Stage, scan,
+};

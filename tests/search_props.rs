@@ -1,0 +1,237 @@
+//! Property tests of the search kernels and bounds, on random walks and on real curves.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::needless_range_loop,
+    reason = "tests fail loudly; indices are times"
+)]
+
+mod common;
+
+use mocurve::curve::envelope::Envelope;
+use mocurve::curve::geometry::{Polyline, outlier_area, outlier_area_direct};
+use mocurve::curve::simplify::{lowe, lowe_lower, lowe_upper};
+use mocurve::search::bounds::{
+    LoweShape, TimeLevels, lb_keogh, lb_keogh_lowe, lb_kim, lb_time_aware,
+};
+use mocurve::search::dtw::{Tails, cdtw, cdtw_lanes, cdtw_rows, cdtw_sum, naive_dtw, warping_path};
+use mocurve::search::params::band_radius;
+use mocurve::search::{CostMode, IndexParams, MotionFeatures};
+use proptest::prelude::*;
+
+const COSTS: [CostMode; 3] = [CostMode::Paper, CostMode::Abs, CostMode::Squared];
+
+/// A random walk in degrees, clamped to [0, 180] like a bone angle.
+fn walk(len: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = Vec<f64>> {
+    (len, any::<u64>()).prop_map(|(n, seed)| {
+        let mut rng = mocurve::search::dataset::SplitMix64::new(seed);
+        let mut v = 20.0 + (rng.next_u64() % 140) as f64;
+        (0..n)
+            .map(|_| {
+                let step = (rng.next_u64() % 2001) as f64 / 100.0 - 10.0;
+                v = (v + step).clamp(0.0, 180.0);
+                v
+            })
+            .collect()
+    })
+}
+
+fn pair(len: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    (len, any::<u64>(), any::<u64>()).prop_flat_map(|(n, _, _)| (walk(n..=n), walk(n..=n)))
+}
+
+fn shape(values: &[f64], r: usize, sigma_e: f64, sigma_c: f64) -> LoweShape {
+    let env = Envelope::new(values, r);
+    let c = lowe(values, sigma_c);
+    let u = lowe_upper(&env.upper, sigma_e);
+    let l = lowe_lower(&env.lower, sigma_e);
+    LoweShape {
+        curve: Polyline::from_indices(&c.indices, values),
+        curve_error: c.max_error,
+        upper: Polyline::from_indices(&u.indices, &env.upper),
+        lower: Polyline::from_indices(&l.indices, &env.lower),
+    }
+}
+
+/// Checks every exact bound against cDTW for one pair, each cost and the given epsilon.
+fn check_bounds(a: &[f64], b: &[f64], epsilon: f64) -> Result<(), TestCaseError> {
+    let m = a.len();
+    let r = band_radius(epsilon, m);
+    for cost in COSTS {
+        let d = cdtw(a, b, r, cost, f64::INFINITY);
+        let tol = 1e-9 * d.max(1.0);
+        let ea = Envelope::new(a, r);
+        let eb = Envelope::new(b, r);
+        let keogh =
+            lb_keogh(&ea, b, cost, f64::INFINITY).max(lb_keogh(&eb, a, cost, f64::INFINITY));
+        prop_assert!(
+            lb_kim(a, b, cost) <= d + tol,
+            "kim {} > {d}",
+            lb_kim(a, b, cost)
+        );
+        prop_assert!(keogh <= d + tol, "keogh {keogh} > {d} ({})", cost.name());
+        let timed = lb_time_aware(a, b, r, cost, f64::INFINITY);
+        prop_assert!(timed <= d + tol, "time-aware {timed} > {d}");
+        prop_assert!(
+            timed + tol >= lb_keogh(&ea, b, cost, f64::INFINITY),
+            "time-aware below keogh"
+        );
+        let levels = TimeLevels::new(a, r, cost).bound(b, cost, &mut Vec::new());
+        prop_assert!(
+            levels <= timed + tol,
+            "levels {levels} > time-aware {timed}"
+        );
+        prop_assert!(
+            levels + tol >= lb_keogh(&ea, b, cost, f64::INFINITY),
+            "levels below keogh"
+        );
+        for (sigma_e, sigma_c) in [(5.0, 10.0), (1.0, 2.0), (15.0, 20.0)] {
+            let (sa, sb) = (shape(a, r, sigma_e, sigma_c), shape(b, r, sigma_e, sigma_c));
+            let exact = lb_keogh_lowe(&sb, &sa, m, cost);
+            prop_assert!(exact <= d + tol, "lowe exact {exact} > {d}");
+            if cost != CostMode::Squared {
+                prop_assert!(
+                    exact <= lb_keogh(&ea, b, cost, f64::INFINITY) + tol,
+                    "area bound above sampled keogh"
+                );
+            }
+        }
+        // Symmetry, and the kernels agree to the bit.
+        prop_assert_eq!(d, cdtw(b, a, r, cost, f64::INFINITY));
+        prop_assert_eq!(d, cdtw_rows(a, b, r, cost, f64::INFINITY));
+        prop_assert_eq!(d, cdtw_lanes(a, [b, b, b, b], r, cost)[2]);
+        prop_assert!((warping_path(a, b, r, cost).distance - d).abs() <= tol);
+        // Early abandoning never changes a result it returns.
+        let cut = cdtw(a, b, r, cost, d * 0.5);
+        prop_assert!(cut == d || cut.is_infinite());
+        prop_assert_eq!(cdtw(a, b, r, cost, d), d);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    #[test]
+    fn bounds_never_exceed_cdtw((a, b) in pair(2..=70), epsilon in prop_oneof![Just(0.0), Just(0.05), Just(0.2), Just(0.5), Just(1.0), 0.0..1.0f64]) {
+        check_bounds(&a, &b, epsilon)?;
+    }
+
+    #[test]
+    fn epsilon_one_is_full_dtw((a, b) in pair(1..=40)) {
+        for cost in COSTS {
+            let d = cdtw(&a, &b, band_radius(1.0, a.len()), cost, f64::INFINITY);
+            let n = naive_dtw(&a, &b, cost);
+            prop_assert!((d - n).abs() <= 1e-9 * n.max(1.0), "{d} vs {n}");
+        }
+    }
+
+    #[test]
+    fn simplified_envelopes_bracket_the_envelope(a in walk(2..=300), r in 0usize..30, sigma in 0.1..20.0f64) {
+        let env = Envelope::new(&a, r);
+        let upper = lowe_upper(&env.upper, sigma);
+        let lower = lowe_lower(&env.lower, sigma);
+        let up = Polyline::from_indices(&upper.indices, &env.upper);
+        let lo = Polyline::from_indices(&lower.indices, &env.lower);
+        for i in 0..a.len() {
+            let (u, l) = (up.value_at(i as f64), lo.value_at(i as f64));
+            prop_assert!(u >= env.upper[i] - 1e-9 && u < env.upper[i] + sigma, "U^ at {i}");
+            prop_assert!(l <= env.lower[i] + 1e-9 && l > env.lower[i] - sigma, "L^ at {i}");
+            prop_assert!(env.upper[i] >= a[i] && a[i] >= env.lower[i]);
+        }
+        let curve = lowe(&a, sigma);
+        prop_assert!(curve.max_error < sigma);
+        prop_assert_eq!(curve.indices.first(), Some(&0));
+        prop_assert_eq!(curve.indices.last(), Some(&(a.len() - 1)));
+    }
+
+    #[test]
+    fn formula_4_equals_the_direct_integral(a in walk(2..=200), r in 0usize..20, sc in 0.5..15.0f64, se in 0.5..15.0f64, other in walk(2..=200)) {
+        let m = a.len().min(other.len());
+        let (a, b) = (&a[..m], &other[..m]);
+        let env = Envelope::new(a, r);
+        let u = lowe_upper(&env.upper, se);
+        let l = lowe_lower(&env.lower, se);
+        let c = lowe(b, sc);
+        let (up, lo, cv) = (
+            Polyline::from_indices(&u.indices, &env.upper),
+            Polyline::from_indices(&l.indices, &env.lower),
+            Polyline::from_indices(&c.indices, b),
+        );
+        let f4 = outlier_area(&cv, &up, &lo);
+        let direct = outlier_area_direct(&cv, &up, &lo);
+        prop_assert!((f4 - direct).abs() <= 1e-9 * direct.max(1.0), "{f4} vs {direct}");
+    }
+
+    #[test]
+    fn the_lockstep_sum_equals_the_sum_of_cdtws(curves in proptest::collection::vec(pair(8..=8), 1..4), len in 2usize..60, seed in any::<u64>()) {
+        // Same length for every pair: rebuild from the seed.
+        let mut rng = mocurve::search::dataset::SplitMix64::new(seed);
+        let mut make = || (0..len).map(|_| (rng.next_u64() % 18000) as f64 / 100.0).collect::<Vec<f64>>();
+        let pairs: Vec<(Vec<f64>, Vec<f64>)> = curves.iter().map(|_| (make(), make())).collect();
+        let r = band_radius(0.2, len);
+        for cost in COSTS {
+            let tails: Vec<(Vec<f64>, Vec<f64>)> = pairs.iter().map(|(a, b)| {
+                let (ea, eb) = (Envelope::new(a, r), Envelope::new(b, r));
+                let suffix = |v: &[f64], e: &Envelope| {
+                    let mut out = vec![0.0; v.len() + 1];
+                    for i in (0..v.len()).rev() {
+                        let d = if v[i] > e.upper[i] { v[i] - e.upper[i] } else if v[i] < e.lower[i] { e.lower[i] - v[i] } else { 0.0 };
+                        out[i] = out[i + 1] + cost.value_cost(d);
+                    }
+                    out
+                };
+                (suffix(a, &eb), suffix(b, &ea))
+            }).collect();
+            let input: Vec<(&[f64], &[f64], f64, Tails<'_>)> = pairs.iter().zip(&tails)
+                .map(|((a, b), (rows, cols))| (a.as_slice(), b.as_slice(), 1.0, Tails { rows, cols }))
+                .collect();
+            let mut expected = 0.0;
+            for (a, b) in &pairs {
+                expected += cdtw(a, b, r, cost, f64::INFINITY);
+            }
+            prop_assert_eq!(cdtw_sum(&input, r, cost, f64::INFINITY), Some(expected));
+            prop_assert_eq!(cdtw_sum(&input, r, cost, expected), Some(expected));
+            prop_assert!(cdtw_sum(&input, r, cost, expected * 0.9 - 1e-6).is_none());
+        }
+    }
+}
+
+#[test]
+fn bounds_hold_on_real_curves() {
+    let Some(dir) = common::mocap_dir() else {
+        return;
+    };
+    let files = [
+        "bandai1/dataset-1_walk_normal_001.bvh",
+        "bandai1/dataset-1_run_happy_001.bvh",
+        "bandai1/dataset-1_bow_proud_001.bvh",
+        "bandai1/dataset-1_kick_normal_001.bvh",
+        "odd/cmu_131_01.bvh",
+        "odd/test_freebvh.bvh",
+    ];
+    let clips: Vec<_> = files
+        .iter()
+        .map(|f| mocurve::motion::load_clip(&dir.join(f), &Default::default()).unwrap())
+        .collect();
+    for m in [32, 128, 256] {
+        let params = IndexParams {
+            length: m,
+            ..IndexParams::default()
+        };
+        let features: Vec<MotionFeatures> = clips
+            .iter()
+            .map(|c| MotionFeatures::new(&c.curves, &params))
+            .collect();
+        for (x, fa) in features.iter().enumerate() {
+            for fb in &features[x + 1..] {
+                for k in 0..10 {
+                    for epsilon in [0.05, 0.2, 0.6] {
+                        check_bounds(&fa.curves[k].values, &fb.curves[k].values, epsilon).unwrap();
+                    }
+                }
+            }
+        }
+    }
+}
