@@ -199,7 +199,8 @@ impl TimeLevels {
         }
     }
 
-    /// The bound for rows `v`, using `scratch` (resized to v's length).
+    /// The bound for rows `v`, using `scratch` (resized to v's length), which is left holding
+    /// each row's term.
     pub fn bound(&self, v: &[f64], cost: CostMode, scratch: &mut Vec<f64>) -> f64 {
         scratch.clear();
         scratch.resize(v.len(), f64::INFINITY);
@@ -227,4 +228,32 @@ impl TimeLevels {
         }
         partial.iter().sum::<f64>() + rest
     }
+}
+
+/// LB_Keogh against a coarse envelope (per segment of `width` samples, the max of U and the min
+/// of L): every sample's interval only widens, so this stays below LB_Keogh and cDTW.
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+pub fn lb_keogh_coarse(
+    v: &[f64],
+    upper: &[f64],
+    lower: &[f64],
+    width: usize,
+    cost: CostMode,
+) -> f64 {
+    let squared = cost == CostMode::Squared;
+    let mut acc = [0.0f64; 8];
+    for ((segment, &hi), &lo) in v.chunks(width.max(1)).zip(upper).zip(lower) {
+        if segment.len() == 8 {
+            for (a, &x) in acc.iter_mut().zip(segment) {
+                let d = positive(x - hi) + positive(lo - x);
+                *a += if squared { d * d } else { d };
+            }
+        } else {
+            for &x in segment {
+                let d = positive(x - hi) + positive(lo - x);
+                acc[0] += if squared { d * d } else { d };
+            }
+        }
+    }
+    acc.iter().sum()
 }

@@ -18,7 +18,14 @@ pub struct CurveFeatures {
     pub lowe: LoweShape,
     /// Kept sample indices of the simplified curve, upper and lower envelope (for P1 and plots).
     pub kept: [Vec<usize>; 3],
+    /// The envelope over segments of [`COARSE`] samples: max of U and min of L per segment, a
+    /// wider envelope in an eighth of the memory, for the scan's first, cache-friendly pass.
+    pub coarse_upper: Vec<f64>,
+    pub coarse_lower: Vec<f64>,
 }
+
+/// Samples per segment of the coarse envelope.
+pub const COARSE: usize = 8;
 
 impl CurveFeatures {
     pub fn new(values: Vec<f64>, params: &IndexParams) -> Self {
@@ -32,11 +39,23 @@ impl CurveFeatures {
             upper: Polyline::from_indices(&upper.indices, &envelope.upper),
             lower: Polyline::from_indices(&lower.indices, &envelope.lower),
         };
+        let coarse_upper = envelope
+            .upper
+            .chunks(COARSE)
+            .map(|c| c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            .collect();
+        let coarse_lower = envelope
+            .lower
+            .chunks(COARSE)
+            .map(|c| c.iter().copied().fold(f64::INFINITY, f64::min))
+            .collect();
         Self {
             values,
             envelope,
             lowe,
             kept: [curve.indices, upper.indices, lower.indices],
+            coarse_upper,
+            coarse_lower,
         }
     }
 }

@@ -8,8 +8,11 @@
 //! The paper mode reproduces the paper's sequential scan with its LB_Keogh_Lowe, which can
 //! drop true answers; its results are labelled approximate.
 
-use super::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim};
+use super::bounds::{
+    TimeLevels, lb_keogh, lb_keogh_coarse, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
+};
 use super::dtw::{LANES, Tails, cdtw, cdtw_lanes, cdtw_sum, dependent_cdtw};
+use super::index::COARSE;
 use super::index::{MotionFeatures, SearchIndex};
 use super::params::{BoundMode, CostMode, SearchError};
 use serde::Serialize;
@@ -166,22 +169,47 @@ impl Setup<'_> {
                 BoundMode::Keogh => lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY)
                     .max(lb_keogh(&c.envelope, &q.values, cost, f64::INFINITY)),
                 BoundMode::Lowe => lowe(),
-                BoundMode::Cascade => lb_kim(&q.values, &c.values, cost)
-                    .max(lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY))
-                    .max(lb_keogh(&c.envelope, &q.values, cost, f64::INFINITY)),
+                BoundMode::Cascade => lb_kim(&q.values, &c.values, cost).max(lb_keogh_coarse(
+                    &q.values,
+                    &c.coarse_upper,
+                    &c.coarse_lower,
+                    COARSE,
+                    cost,
+                )),
             };
         }
     }
 
-    /// The cascade's second stage, for costs with a time term: the levelled time-aware bound
-    /// (SPEC §4, [`TimeLevels`]) with the envelope on the query, raising `bounds` in place and
-    /// stopping as soon as the total reaches the threshold. Returns false when it does.
+    /// The cascade's second stage: LB_Keogh in full (both ways), then for costs with a time term
+    /// the levelled time-aware bound (SPEC §4, [`TimeLevels`]) with the envelope on the query,
+    /// raising `bounds` in place and stopping as soon as the total reaches the threshold.
+    /// Returns false when it does.
     fn tighten(&self, candidate: &MotionFeatures, bounds: &mut [f64], threshold: f64) -> bool {
         let cost = self.options.cost;
+        let mut total: f64 = bounds.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
+        // LB_Keogh in full, both ways.
+        for (k, bound) in bounds.iter_mut().enumerate() {
+            let (Some(q), Some(c)) = (self.query.curves.get(k), candidate.curves.get(k)) else {
+                continue;
+            };
+            let w = self.weights.get(k).copied().unwrap_or(1.0);
+            let b = lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY).max(lb_keogh(
+                &c.envelope,
+                &q.values,
+                cost,
+                f64::INFINITY,
+            ));
+            if b > *bound {
+                total += w * (b - *bound);
+                *bound = b;
+            }
+            if self.prunes(total, threshold) {
+                return false;
+            }
+        }
         if cost.time_weight() == 0.0 || self.options.dependent {
             return true;
         }
-        let mut total: f64 = bounds.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
         let mut scratch = Vec::new();
         // The levelled time-aware bound (O(m log r)). The exact time-aware bound, O(m r), was
         // measured to cost more than the cDTWs it saves on bandai1 (see the closing notes).
@@ -234,15 +262,28 @@ impl Setup<'_> {
         let _ = bounds;
         // Rows of the query against the candidate's envelope, columns of the candidate against
         // the query's: what the rest of each curve's path must still pay.
+        let mut scratch = Vec::new();
         let tails: Vec<(Vec<f64>, Vec<f64>)> = self
             .query
             .curves
             .iter()
             .zip(&candidate.curves)
-            .map(|(q, c)| {
+            .enumerate()
+            .map(|(k, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
                 suffix_terms(&q.values, &c.envelope, cost, &mut rows);
-                suffix_terms(&c.values, &q.envelope, cost, &mut cols);
+                match self.levels.get(k) {
+                    // The levelled time-aware terms: each column's share of the time cost too.
+                    Some(levels) => {
+                        levels.bound(&c.values, cost, &mut scratch);
+                        cols.clear();
+                        cols.resize(scratch.len() + 1, 0.0);
+                        for i in (0..scratch.len()).rev() {
+                            cols[i] = cols[i + 1] + scratch[i];
+                        }
+                    }
+                    None => suffix_terms(&c.values, &q.envelope, cost, &mut cols),
+                }
                 (rows, cols)
             })
             .collect();
