@@ -233,6 +233,24 @@ impl Setup<'_> {
         true
     }
 
+    /// The cost of the diagonal warping path: an upper bound of the motion distance.
+    fn diagonal_cost(&self, candidate: &MotionFeatures) -> f64 {
+        let cost = self.options.cost;
+        let mut total = 0.0;
+        for (k, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
+            let w = self.weights.get(k).copied().unwrap_or(1.0);
+            let sum: f64 = q
+                .values
+                .iter()
+                .zip(&c.values)
+                .map(|(x, y)| cost.value_cost(x - y))
+                .sum();
+            total += w * sum;
+        }
+        // Summation order differs from cDTW's: leave room for rounding.
+        total * (1.0 + 1e-9) + 1e-9
+    }
+
     /// The motion distance, or None when early abandoning shows it exceeds `threshold`.
     fn distance(&self, candidate: &MotionFeatures, bounds: &[f64], threshold: f64) -> Option<f64> {
         let cost = self.options.cost;
@@ -352,6 +370,13 @@ impl Best {
 
     fn threshold(&self) -> f64 {
         f64::from_bits(self.threshold.load(Ordering::Acquire))
+    }
+
+    /// Lowers the threshold to a known upper bound of the k-th best distance.
+    fn tighten_to(&self, upper: f64) {
+        if upper < self.threshold() {
+            self.threshold.store(upper.to_bits(), Ordering::Release);
+        }
     }
 
     fn offer(&self, found: Match) {
@@ -723,6 +748,21 @@ fn ordered_scan(
                 lower_bound: totals[slot],
                 distance: None,
             };
+        }
+    }
+    // An upper bound to start from: the diagonal path lies in every band, so its cost bounds
+    // cDTW from above; the k-th smallest among the first candidates in order bounds the k-th
+    // best, so even the first cDTWs can abandon.
+    if let QueryKind::Nearest(k) = setup.options.kind {
+        let mut uppers: Vec<f64> = order
+            .iter()
+            .take(4 * k)
+            .filter_map(|&slot| candidates.get(slot).and_then(|&c| motions.get(c)))
+            .map(|candidate| setup.diagonal_cost(candidate))
+            .collect();
+        uppers.sort_by(f64::total_cmp);
+        if let Some(&upper) = uppers.get(k - 1) {
+            best.tighten_to(upper);
         }
     }
     let cascade = setup.options.bound == BoundMode::Cascade;
