@@ -149,3 +149,56 @@ fn exact_bounds_hold_for_the_other_costs_too() {
         }
     }
 }
+
+#[test]
+fn range_queries_return_what_brute_force_returns() {
+    let Some(dir) = common::mocap_dir() else {
+        return;
+    };
+    let library = Library::load(&dir.join("bandai1"), &LoadOptions::default(), &|_| {});
+    let curves: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();
+    let index = SearchIndex::build(
+        &curves,
+        IndexParams {
+            length: 64,
+            ..IndexParams::default()
+        },
+    )
+    .unwrap();
+    let mut total = 0;
+    for q in (0..index.len()).step_by(5) {
+        let run = |bound| {
+            let options = ScanOptions {
+                kind: QueryKind::Range,
+                bound,
+                delta: 8.0,
+                exclude: vec![q],
+                ..ScanOptions::default()
+            };
+            scan(
+                &index,
+                &index.motions[q],
+                &options,
+                &AtomicBool::new(false),
+                &NoSink,
+            )
+            .unwrap()
+            .matches
+        };
+        let truth = run(BoundMode::None);
+        let limit = 8.0 * 64.0 * 10.0;
+        assert!(truth.iter().all(|m| m.distance <= limit));
+        total += truth.len();
+        for bound in [
+            BoundMode::Kim,
+            BoundMode::Keogh,
+            BoundMode::Lowe,
+            BoundMode::Cascade,
+        ] {
+            let got = run(bound);
+            let ids = |v: &[mocurve::search::Match]| v.iter().map(|m| m.motion).collect::<Vec<_>>();
+            assert_eq!(ids(&got), ids(&truth), "query {q}, {}", bound.name());
+        }
+    }
+    assert!(total > 20, "the range holds some motions: {total}");
+}
