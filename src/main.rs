@@ -1,6 +1,6 @@
 //! The `mocurve` command line: argument parsing only; the commands live in `mocurve::cli`.
 
-use clap::{Parser, Subcommand};
+use clap::{Args as ClapArgs, Parser, Subcommand};
 use mocurve::cli::{self, EXIT_USAGE};
 use mocurve::search::{BoundMode, CostMode, IndexParams, QueryKind};
 use std::path::PathBuf;
@@ -27,15 +27,8 @@ enum Command {
         /// Print JSON: one object per file.
         #[arg(long)]
         json: bool,
-        /// A TOML or JSON file: canonical joint name -> the rig's joint name.
-        #[arg(long, value_name = "FILE")]
-        mapping: Option<PathBuf>,
-        /// The ASF skeleton of AMC files (else the .asf beside them).
-        #[arg(long, value_name = "ASF")]
-        skeleton: Option<PathBuf>,
-        /// Frame rate of AMC files (they carry none; default 120).
-        #[arg(long, value_name = "F")]
-        fps: Option<f64>,
+        #[command(flatten)]
+        load: LoadArgs,
     },
     /// Find the motions of a library nearest to a query clip (exact unless --bound lowe-paper).
     Query {
@@ -83,13 +76,29 @@ enum Command {
         include_self: bool,
         #[arg(long)]
         json: bool,
-        #[arg(long, value_name = "FILE")]
-        mapping: Option<PathBuf>,
-        #[arg(long, value_name = "ASF")]
-        skeleton: Option<PathBuf>,
-        #[arg(long, value_name = "F")]
-        fps: Option<f64>,
+        #[command(flatten)]
+        load: LoadArgs,
     },
+}
+
+/// How motion files are read.
+#[derive(ClapArgs)]
+struct LoadArgs {
+    /// A TOML or JSON file: canonical joint name -> the rig's joint name.
+    #[arg(long, value_name = "FILE")]
+    mapping: Option<PathBuf>,
+    /// The ASF skeleton of AMC files (else the .asf beside them).
+    #[arg(long, value_name = "ASF")]
+    skeleton: Option<PathBuf>,
+    /// Frame rate of AMC files (they carry none; default 120).
+    #[arg(long, value_name = "F")]
+    fps: Option<f64>,
+}
+
+impl LoadArgs {
+    fn options(&self) -> Result<mocurve::motion::LoadOptions, cli::UsageError> {
+        cli::load_options(self.mapping.as_deref(), self.skeleton.as_deref(), self.fps)
+    }
 }
 
 fn usage(error: impl std::fmt::Display) -> ExitCode {
@@ -100,14 +109,8 @@ fn usage(error: impl std::fmt::Display) -> ExitCode {
 fn main() -> ExitCode {
     let args = Args::parse();
     match args.command {
-        Command::Inspect {
-            paths,
-            json,
-            mapping,
-            skeleton,
-            fps,
-        } => {
-            let options = match cli::load_options(mapping.as_deref(), skeleton.as_deref(), fps) {
+        Command::Inspect { paths, json, load } => {
+            let options = match load.options() {
                 Ok(options) => options,
                 Err(error) => {
                     eprintln!("mocurve: {error}");
@@ -136,11 +139,9 @@ fn main() -> ExitCode {
             threads,
             include_self,
             json,
-            mapping,
-            skeleton,
-            fps,
+            load,
         } => {
-            let options = match cli::load_options(mapping.as_deref(), skeleton.as_deref(), fps) {
+            let options = match load.options() {
                 Ok(options) => options,
                 Err(error) => return usage(error),
             };

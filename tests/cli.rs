@@ -4,19 +4,7 @@
 
 mod common;
 
-use std::process::Command;
-
-fn mocurve(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mocurve"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+use common::mocurve;
 
 #[test]
 fn inspect_json_describes_each_file_and_the_exit_code_counts_failures() {

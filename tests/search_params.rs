@@ -9,7 +9,6 @@ use mocurve::motion::{LoadOptions, load_clip};
 use mocurve::search::{
     IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex, scan,
 };
-use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
 fn minimal_curves() -> BoneAngleCurves {
@@ -131,17 +130,7 @@ fn bad_scan_options_and_an_empty_library_are_refused() {
     assert!(result.cancelled);
 }
 
-fn mocurve(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mocurve"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+use common::mocurve;
 
 #[test]
 fn the_cli_refuses_bad_parameters_with_exit_code_2() {

@@ -7,7 +7,7 @@
 //! world rotation times direction times length. The skeleton becomes joints at the bones' starts
 //! (joint `lhumerus` is the shoulder), plus an end point for each leaf bone.
 
-use super::error::{LoadErrorKind, ParseError, excerpt};
+use super::error::{LoadErrorKind, ParseError, excerpt, syntax};
 use super::skeleton::{Channel, Joint, Skeleton};
 use super::text::parse_finite;
 use glam::{DQuat, DVec3};
@@ -105,16 +105,6 @@ fn axis_order(word: &str) -> Option<Vec<Channel>> {
         axes.push(channel);
     }
     Some(axes)
-}
-
-fn syntax(line: usize, expected: &str, found: &str) -> ParseError {
-    ParseError::at(
-        line,
-        LoadErrorKind::Syntax {
-            expected: expected.into(),
-            found: excerpt(found),
-        },
-    )
 }
 
 fn numbers<const N: usize>(

@@ -5,7 +5,7 @@
 //! MOTION section is read line by line into one flat buffer whose capacity is bounded by what
 //! the rest of the file can hold, whatever `Frames:` claims.
 
-use super::error::{LoadErrorKind, ParseError, excerpt};
+use super::error::{LoadErrorKind, ParseError, excerpt, syntax};
 use super::skeleton::{Channel, Joint, Skeleton};
 use super::text::{Cursor, parse_finite};
 use glam::{DQuat, DVec3};
@@ -261,16 +261,6 @@ fn new_joint(name: String, parent: Option<usize>, end_site: bool) -> Joint {
         post: DQuat::IDENTITY,
         end_site,
     }
-}
-
-fn syntax(line: usize, expected: &str, found: &str) -> ParseError {
-    ParseError::at(
-        line,
-        LoadErrorKind::Syntax {
-            expected: expected.into(),
-            found: excerpt(found),
-        },
-    )
 }
 
 /// Reads `Frames: N` and `Frame Time: T` (either spelled with or without a space before the number).

@@ -120,6 +120,17 @@ impl ParseError {
     }
 }
 
+/// A syntax error at a line: what was expected, and (an excerpt of) what was found.
+pub(crate) fn syntax(line: usize, expected: &str, found: &str) -> ParseError {
+    ParseError::at(
+        line,
+        LoadErrorKind::Syntax {
+            expected: expected.into(),
+            found: excerpt(found),
+        },
+    )
+}
+
 /// Shortens a token for an error message, so a 50 MB token does not become a 50 MB message.
 pub(crate) fn excerpt(token: &str) -> String {
     const MAX: usize = 40;
