@@ -162,41 +162,13 @@ fn diagonal_in<const C: u8>(
         let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
         let hi = s.min(m - 1).min((s + r) / 2);
         let n = hi + 1 - lo;
-        let out = &mut d0[lo + 1..lo + 1 + n];
-        let up = &d1[lo..lo + n];
-        let left = &d1[lo + 1..lo + 1 + n];
-        let diag = &d2[lo..lo + n];
-        let ai = &a[lo..lo + n];
-        let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
-        // |i - j| = |2i - s| = |2k - c| for the k-th cell of the diagonal.
-        let c = (s - 2 * lo) as i32;
-        for (k, (((((o, &u), &l), &dg), &x), &y)) in out
-            .iter_mut()
-            .zip(up)
-            .zip(left)
-            .zip(diag)
-            .zip(ai)
-            .zip(bj)
-            .enumerate()
-        {
-            let time = (2 * k as i32 - c).abs() as f64;
-            *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
-        }
+        diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
         let out = &d0[lo + 1..lo + 1 + n];
         let row_min = match (checking, tails) {
             (false, _) => f64::INFINITY,
             (true, None) => out.iter().fold(f64::INFINITY, |acc, &v| fmin(acc, v)),
             (true, Some((rows, cols_rev))) => {
-                // Cell k is (i, j) = (lo + k, s - lo - k): rows[i + 1], and cols[j + 1], which
-                // is cols_rev[m - 1 - s + i].
-                let rr = &rows[lo + 1..lo + 1 + n];
-                let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
-                out.iter()
-                    .zip(rr)
-                    .zip(cc)
-                    .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
-                        fmin(acc, v + if x > y { x } else { y })
-                    })
+                tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo)
             }
         };
         d0[lo] = f64::INFINITY;
@@ -209,6 +181,63 @@ fn diagonal_in<const C: u8>(
         std::mem::swap(d1, d0);
     }
     d1[m]
+}
+
+/// Computes the `n` cells of anti-diagonal `s` from its first cell `lo` into `d0`, from the
+/// previous anti-diagonal `d1` and the one before, `d2` (cell i at index i + 1). `rev` is the
+/// second curve reversed. Shared by every anti-diagonal kernel, so all compute a cell alike:
+/// c + min(min(diag, up), left).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the kernel's buffers, passed apart for the borrow checker"
+)]
+#[inline(always)]
+fn diagonal_cells<const C: u8>(
+    a: &[f64],
+    rev: &[f64],
+    s: usize,
+    lo: usize,
+    n: usize,
+    d2: &[f64],
+    d1: &[f64],
+    d0: &mut [f64],
+) {
+    let m = a.len();
+    let out = &mut d0[lo + 1..lo + 1 + n];
+    let up = &d1[lo..lo + n];
+    let left = &d1[lo + 1..lo + 1 + n];
+    let diag = &d2[lo..lo + n];
+    let ai = &a[lo..lo + n];
+    let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
+    // |i - j| = |2i - s| = |2k - c| for the k-th cell of the diagonal.
+    let c = (s - 2 * lo) as i32;
+    for (k, (((((o, &u), &l), &dg), &x), &y)) in out
+        .iter_mut()
+        .zip(up)
+        .zip(left)
+        .zip(diag)
+        .zip(ai)
+        .zip(bj)
+        .enumerate()
+    {
+        let time = (2 * k as i32 - c).abs() as f64;
+        *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
+    }
+}
+
+/// The smallest D(i, j) + max(rows[i + 1], cols[j + 1]) over the cells `out` of anti-diagonal
+/// `s` starting at cell `lo`; cols[j + 1] is cols_rev[m - 1 - s + i].
+#[inline(always)]
+fn tailed_min(out: &[f64], rows: &[f64], cols_rev: &[f64], m: usize, s: usize, lo: usize) -> f64 {
+    let n = out.len();
+    let rr = &rows[lo + 1..lo + 1 + n];
+    let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
+    out.iter()
+        .zip(rr)
+        .zip(cc)
+        .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
+            fmin(acc, v + if x > y { x } else { y })
+        })
 }
 
 /// The row-wise recurrence (reference for the anti-diagonal kernel).
@@ -566,7 +595,6 @@ fn lockstep<const C: u8>(
         let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
         let hi = s.min(m - 1).min((s + r) / 2);
         let n = hi + 1 - lo;
-        let c = (s - 2 * lo) as i32;
         let mut total_bound = 0.0;
         for lane in lanes.iter_mut() {
             let Lane {
@@ -580,36 +608,8 @@ fn lockstep<const C: u8>(
                 d0,
                 previous_bound,
             } = lane;
-            {
-                let out = &mut d0[lo + 1..lo + 1 + n];
-                let up = &d1[lo..lo + n];
-                let left = &d1[lo + 1..lo + 1 + n];
-                let diag = &d2[lo..lo + n];
-                let ai = &a[lo..lo + n];
-                let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
-                for (k, (((((o, &u), &l), &dg), &x), &y)) in out
-                    .iter_mut()
-                    .zip(up)
-                    .zip(left)
-                    .zip(diag)
-                    .zip(ai)
-                    .zip(bj)
-                    .enumerate()
-                {
-                    let time = (2 * k as i32 - c).abs() as f64;
-                    *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
-                }
-            }
-            let out = &d0[lo + 1..lo + 1 + n];
-            let rr = &rows[lo + 1..lo + 1 + n];
-            let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
-            let bound = out
-                .iter()
-                .zip(rr)
-                .zip(cc)
-                .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
-                    fmin(acc, v + if x > y { x } else { y })
-                });
+            diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
+            let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
             total_bound += *weight * fmin(bound, *previous_bound);
             *previous_bound = bound;
             d0[lo] = f64::INFINITY;
