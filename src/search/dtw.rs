@@ -18,35 +18,22 @@ use super::params::CostMode;
 /// assert_eq!(cdtw(&a, &b, 1, CostMode::Abs, f64::INFINITY), 1.0);
 /// ```
 pub fn cdtw(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) -> f64 {
-    cdtw_with_tails(a, b, r, cost, abandon_above, None)
+    match cost {
+        CostMode::Paper => diagonal::<1>(a, b, r, abandon_above),
+        CostMode::Abs => diagonal::<0>(a, b, r, abandon_above),
+        CostMode::Squared => diagonal::<2>(a, b, r, abandon_above),
+    }
 }
 
 /// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` is a lower
 /// bound of the cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` the
 /// same for columns j.. of b; both have m + 1 entries, the last 0. A cell (i, j) abandons
 /// when D(i, j) + max(rows[i+1], cols[j+1]) exceeds the threshold, long before D alone does.
+/// Used by [`cdtw_sum`].
 #[derive(Debug, Clone, Copy)]
 pub struct Tails<'a> {
     pub rows: &'a [f64],
     pub cols: &'a [f64],
-}
-
-/// cDTW with early abandoning helped by [`Tails`].
-pub fn cdtw_with_tails(
-    a: &[f64],
-    b: &[f64],
-    r: usize,
-    cost: CostMode,
-    abandon_above: f64,
-    tails: Option<Tails<'_>>,
-) -> f64 {
-    let m = a.len().min(b.len());
-    let tails = tails.filter(|t| t.rows.len() > m && t.cols.len() > m);
-    match cost {
-        CostMode::Paper => diagonal::<1>(a, b, r, abandon_above, tails),
-        CostMode::Abs => diagonal::<0>(a, b, r, abandon_above, tails),
-        CostMode::Squared => diagonal::<2>(a, b, r, abandon_above, tails),
-    }
 }
 
 /// min for numbers that are never NaN: one instruction, where f64::min also handles NaN.
@@ -72,13 +59,7 @@ fn local<const C: u8>(d: f64, time: f64) -> f64 {
 /// A path visits at least one of any two consecutive anti-diagonals, so it abandons once two
 /// in a row exceed the threshold.
 #[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
-fn diagonal<const C: u8>(
-    a: &[f64],
-    b: &[f64],
-    r: usize,
-    abandon_above: f64,
-    tails: Option<Tails<'_>>,
-) -> f64 {
+fn diagonal<const C: u8>(a: &[f64], b: &[f64], r: usize, abandon_above: f64) -> f64 {
     let m = a.len().min(b.len());
     if m == 0 {
         return 0.0;
@@ -97,19 +78,8 @@ fn diagonal<const C: u8>(
     }
     SCRATCH.with(|cell| {
         let mut scratch = cell.borrow_mut();
-        let Scratch {
-            rev,
-            cols_rev,
-            d2,
-            d1,
-            d0,
-        } = &mut *scratch;
-        if let Some(t) = tails {
-            cols_rev.clear();
-            cols_rev.extend(t.cols[..=m].iter().rev());
-        }
-        let tails = tails.map(|t| (t.rows, cols_rev.as_slice()));
-        diagonal_in::<C>(a, b, r, abandon_above, tails, rev, d2, d1, d0)
+        let Scratch { rev, d2, d1, d0 } = &mut *scratch;
+        diagonal_in::<C>(a, b, r, abandon_above, rev, d2, d1, d0)
     })
 }
 
@@ -117,7 +87,6 @@ fn diagonal<const C: u8>(
 #[derive(Default)]
 struct Scratch {
     rev: Vec<f64>,
-    cols_rev: Vec<f64>,
     d2: Vec<f64>,
     d1: Vec<f64>,
     d0: Vec<f64>,
@@ -137,7 +106,6 @@ fn diagonal_in<const C: u8>(
     b: &[f64],
     r: usize,
     abandon_above: f64,
-    tails: Option<(&[f64], &[f64])>,
     rev: &mut Vec<f64>,
     d2: &mut Vec<f64>,
     d1: &mut Vec<f64>,
@@ -163,13 +131,12 @@ fn diagonal_in<const C: u8>(
         let hi = s.min(m - 1).min((s + r) / 2);
         let n = hi + 1 - lo;
         diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
-        let out = &d0[lo + 1..lo + 1 + n];
-        let row_min = match (checking, tails) {
-            (false, _) => f64::INFINITY,
-            (true, None) => out.iter().fold(f64::INFINITY, |acc, &v| fmin(acc, v)),
-            (true, Some((rows, cols_rev))) => {
-                tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo)
-            }
+        let row_min = if checking {
+            d0[lo + 1..lo + 1 + n]
+                .iter()
+                .fold(f64::INFINITY, |acc, &v| fmin(acc, v))
+        } else {
+            f64::INFINITY
         };
         d0[lo] = f64::INFINITY;
         d0[hi + 2] = f64::INFINITY;

@@ -252,7 +252,7 @@ impl Setup<'_> {
     }
 
     /// The motion distance, or None when early abandoning shows it exceeds `threshold`.
-    fn distance(&self, candidate: &MotionFeatures, bounds: &[f64], threshold: f64) -> Option<f64> {
+    fn distance(&self, candidate: &MotionFeatures, threshold: f64) -> Option<f64> {
         let cost = self.options.cost;
         if self.options.dependent {
             let a: Vec<&[f64]> = self
@@ -277,7 +277,6 @@ impl Setup<'_> {
             }
             return Some(total);
         }
-        let _ = bounds;
         // Rows of the query against the candidate's envelope, columns of the candidate against
         // the query's: what the rest of each curve's path must still pay.
         let mut scratch = Vec::new();
@@ -573,7 +572,7 @@ fn brute_force(
                         for (lane, &c) in chunk.iter().enumerate() {
                             if let Some(d) = motions
                                 .get(c)
-                                .and_then(|f| setup.distance(f, &[], f64::INFINITY))
+                                .and_then(|f| setup.distance(f, f64::INFINITY))
                             {
                                 totals[lane] = d;
                             }
@@ -667,7 +666,7 @@ fn paper_scan(
         } else {
             let d: f64 = if setup.options.dependent {
                 setup
-                    .distance(candidate, &[], f64::INFINITY)
+                    .distance(candidate, f64::INFINITY)
                     .unwrap_or(f64::INFINITY)
             } else {
                 candidate
@@ -812,7 +811,7 @@ fn ordered_scan(
                             continue;
                         }
                     }
-                    let outcome = match setup.distance(candidate, &own, threshold) {
+                    let outcome = match setup.distance(candidate, threshold) {
                         Some(d) => {
                             best.offer(Match {
                                 motion: c,
