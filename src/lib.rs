@@ -3,7 +3,10 @@
 //! Data flows file -> [`motion::Motion`] -> [`curve::BoneAngleCurves`] -> (search index, scan,
 //! matches). The engine (motion, curve, search) knows nothing of any user interface.
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod curve;
+pub mod demo;
 pub mod motion;
 pub mod search;

@@ -2,6 +2,7 @@
 
 pub mod inspect;
 pub mod query;
+pub mod synth;
 
 use crate::motion::{LoadOptions, UserMapping};
 use std::path::Path;

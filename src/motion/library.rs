@@ -1,6 +1,6 @@
 //! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
 
-use super::clip::{Clip, LoadOptions, has_extension, load_clip};
+use super::clip::{Clip, LoadOptions, has_extension, load_clip, parse_bvh_text};
 use super::error::{LoadError, LoadErrorKind};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -71,6 +71,11 @@ pub fn read_labels(folder: &Path) -> HashMap<String, String> {
     let Ok(text) = std::fs::read_to_string(folder.join("labels.csv")) else {
         return HashMap::new();
     };
+    parse_labels(&text)
+}
+
+/// Parses the text of a `labels.csv`: file name -> label (column `content`, else the second).
+pub fn parse_labels(text: &str) -> HashMap<String, String> {
     let mut lines = text.lines();
     let Some(header) = lines.next() else {
         return HashMap::new();
@@ -90,6 +95,28 @@ pub fn read_labels(folder: &Path) -> HashMap<String, String> {
 }
 
 impl Library {
+    /// Loads motions from BVH texts held in memory (the embedded demo library), each named by
+    /// the path it stands for; `labels` maps file names to labels.
+    pub fn from_texts(
+        sources: &[(PathBuf, &str)],
+        labels: &HashMap<String, String>,
+        options: &LoadOptions,
+    ) -> Self {
+        let results: Vec<(PathBuf, Result<Clip, LoadError>)> = sources
+            .par_iter()
+            .map(|(path, text)| {
+                let clip = parse_bvh_text(path, text)
+                    .and_then(|motion| Clip::from_motion(motion, options))
+                    .map(|mut clip| {
+                        clip.label = labels.get(&clip.file_name()).cloned();
+                        clip
+                    });
+                (path.clone(), clip)
+            })
+            .collect();
+        Self::from_results(results)
+    }
+
     /// Loads every motion file under `path` in parallel, calling `progress` after each file.
     pub fn load(
         path: &Path,
@@ -137,6 +164,10 @@ impl Library {
                 (file.clone(), result)
             })
             .collect();
+        Self::from_results(results)
+    }
+
+    fn from_results(results: Vec<(PathBuf, Result<Clip, LoadError>)>) -> Self {
         let mut library = Self::default();
         for (file, result) in results {
             match result {

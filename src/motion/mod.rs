@@ -9,6 +9,8 @@ pub mod kinematics;
 pub mod library;
 pub mod mapping;
 pub mod skeleton;
+pub mod synth;
+mod synth_pose;
 mod text;
 
 pub use clip::{Clip, LoadOptions, UpAxis, load_clip, load_motion, parse_bvh_text};

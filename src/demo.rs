@@ -1,0 +1,24 @@
+//! The demo library embedded in the binary: the committed output of `mocurve synth assets/demo`
+//! (see [`crate::motion::synth`]).
+
+use crate::motion::library::parse_labels;
+use crate::motion::{Library, LoadOptions};
+use std::path::PathBuf;
+
+mod files {
+    include!(concat!(env!("OUT_DIR"), "/demo.rs"));
+}
+
+pub use files::{FILES, LABELS};
+
+/// The name the demo library goes by in the explorer (its clips' paths start with it).
+pub const NAME: &str = "demo";
+
+/// Loads the embedded demo library.
+pub fn library() -> Library {
+    let sources: Vec<(PathBuf, &str)> = FILES
+        .iter()
+        .map(|(name, text)| (PathBuf::from(NAME).join(name), *text))
+        .collect();
+    Library::from_texts(&sources, &parse_labels(LABELS), &LoadOptions::default())
+}
