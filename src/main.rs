@@ -13,12 +13,31 @@ use std::process::ExitCode;
     about = "Find motion-capture clips by similarity"
 )]
 struct Args {
+    /// Without a command: open the explorer (as `mocurve gui`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// Open this file or folder in the explorer instead of the last library or the demo.
+    #[arg(long, value_name = "PATH")]
+    open: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the desktop explorer (the default when no command is given).
+    Gui {
+        /// A motion file or folder to open instead of the last library or the demo.
+        #[arg(long, value_name = "PATH")]
+        open: Option<PathBuf>,
+    },
+    /// Write the procedural demo library (walk, run, jump, wave, kick, squat, bow) as BVH files
+    /// with a labels.csv.
+    Synth {
+        /// Folder to write (created; must hold nothing but an earlier demo).
+        out_dir: PathBuf,
+        /// Seed of every random choice (the embedded demo uses the default).
+        #[arg(long, default_value_t = mocurve::motion::synth::DEMO_SEED)]
+        seed: u64,
+    },
     /// Load motion files and show their frames, joints, 14-joint mapping and curves.
     Inspect {
         /// Files (.bvh, .amc) or folders (searched recursively).
@@ -108,7 +127,19 @@ fn usage(error: impl std::fmt::Display) -> ExitCode {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    match args.command {
+    let command = args.command.unwrap_or(Command::Gui { open: args.open });
+    match command {
+        Command::Gui { open } => gui(open),
+        Command::Synth { out_dir, seed } => match cli::synth::run(&out_dir, seed) {
+            Ok(count) => {
+                println!(
+                    "wrote {count} clips and labels.csv to {}",
+                    out_dir.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(error) => usage(error),
+        },
         Command::Inspect { paths, json, load } => {
             let options = match load.options() {
                 Ok(options) => options,
@@ -199,4 +230,20 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+#[cfg(feature = "gui")]
+fn gui(open: Option<PathBuf>) -> ExitCode {
+    match mocurve::app::run(open) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("mocurve: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(not(feature = "gui"))]
+fn gui(_open: Option<PathBuf>) -> ExitCode {
+    usage("this build has no explorer (built without the `gui` feature); see `mocurve --help`")
 }

@@ -1,0 +1,175 @@
+//! The query and its matches: run (button or Enter) on a background thread with a progress bar
+//! and cancel; ranked matches with rank, name, label, distance, lower bound and the stage that
+//! decided each; P1 of the index and P2 of the scan; export as CSV or JSON.
+
+use super::export::Format;
+use super::{DialogRequest, Explorer};
+use crate::search::Stage;
+use egui::Ui;
+
+/// Shows the query controls and the results.
+pub fn show(ui: &mut Ui, app: &mut Explorer) {
+    ui.heading("Query");
+    let Some(clips) = app
+        .library
+        .as_ref()
+        .map(|l| std::sync::Arc::clone(&l.clips))
+    else {
+        ui.label("Open a library first.");
+        return;
+    };
+    match &app.query {
+        Some(q) => {
+            let name = clips
+                .get(q.motion)
+                .map_or_else(String::new, |c| c.file_name());
+            ui.label(format!(
+                "Query: {name}, frames {}..{}",
+                q.frames.0, q.frames.1
+            ));
+        }
+        None => {
+            ui.label("No query yet: select a motion and press “Use as query”.");
+        }
+    }
+    ui.horizontal(|ui| {
+        let can_run = app.query.is_some() || app.selected.is_some();
+        if ui
+            .add_enabled(can_run, egui::Button::new("Run query"))
+            .on_hover_text("Run the query (Enter)")
+            .clicked()
+        {
+            if app.query.is_none() {
+                app.set_query_from_selection();
+            }
+            app.run_query();
+        }
+        if app.query_job.is_some() && ui.button("Cancel").on_hover_text("Esc").clicked() {
+            app.cancel_query();
+        }
+    });
+    if let Some(job) = &app.query_job {
+        let (done, total) = job.progress.counts();
+        ui.add(
+            egui::ProgressBar::new(job.progress.fraction())
+                .text(format!("searching: {done} / {total} candidates"))
+                .animate(true),
+        );
+    }
+    if let Some(error) = &app.query_error {
+        ui.colored_label(ui.visuals().error_fg_color, error);
+    }
+    if let Some(p1) = &app.p1 {
+        ui.label(format!(
+            "P1 (points kept by simplification): curves {:.1}%, upper {:.1}%, lower {:.1}%",
+            p1.curves, p1.upper, p1.lower
+        ));
+    }
+    let Some(results) = &app.results else {
+        return;
+    };
+    let stats = &results.result.stats;
+    ui.separator();
+    if results.result.exact {
+        ui.label("Exact: the same answer as a brute-force cDTW scan.");
+    } else {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            "Approximate (paper mode): LB_Keogh_Lowe may drop true matches.",
+        );
+    }
+    if results.result.cancelled {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            "Cancelled: results are partial.",
+        );
+    }
+    ui.label(format!(
+        "P2 {:.1}% · {} full cDTW of {} · {:.1} ms (index {:.1} ms)",
+        stats.pruning_power * 100.0,
+        stats.full_dtw,
+        stats.motions,
+        stats.elapsed_ms,
+        results.index_ms
+    ));
+    ui.horizontal(|ui| {
+        if ui.button("Export CSV").clicked() {
+            app.dialog = Some(DialogRequest::Export(Format::Csv));
+        }
+        if ui.button("Export JSON").clicked() {
+            app.dialog = Some(DialogRequest::Export(Format::Json));
+        }
+    });
+    let mut clicked = None;
+    egui::ScrollArea::vertical()
+        .id_salt("matches")
+        .max_height(ui.available_height() * 0.6)
+        .show(ui, |ui| {
+            egui::Grid::new("matches grid")
+                .striped(true)
+                .num_columns(6)
+                .show(ui, |ui| {
+                    for h in ["#", "motion", "label", "distance", "bound", "stage"] {
+                        ui.strong(h);
+                    }
+                    ui.end_row();
+                    for (rank, m) in results.result.matches.iter().enumerate() {
+                        let Some(clip) = clips.get(m.motion) else {
+                            continue;
+                        };
+                        ui.label(format!("{}", rank + 1));
+                        let selected = app.compare_with == Some(m.motion);
+                        if ui
+                            .selectable_label(selected, clip.file_name())
+                            .on_hover_text("Compare with the query")
+                            .clicked()
+                        {
+                            clicked = Some(m.motion);
+                        }
+                        ui.label(clip.label.as_deref().unwrap_or(""));
+                        ui.label(format!("{:.1}", m.distance));
+                        ui.label(format!("{:.1}", m.lower_bound));
+                        let stage = results
+                            .result
+                            .outcomes
+                            .get(m.motion)
+                            .map_or(Stage::Computed, |o| o.stage);
+                        ui.label(stage_name(stage));
+                        ui.end_row();
+                    }
+                });
+        });
+    egui::CollapsingHeader::new("Every candidate's stage")
+        .default_open(false)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical()
+                .id_salt("outcomes")
+                .max_height(240.0)
+                .show(ui, |ui| {
+                    for (i, o) in results.result.outcomes.iter().enumerate() {
+                        let name = clips.get(i).map_or_else(String::new, |c| c.file_name());
+                        let distance = o.distance.map_or_else(|| "—".into(), |d| format!("{d:.1}"));
+                        ui.small(format!(
+                            "{name}: {} (bound {:.1}, distance {distance})",
+                            stage_name(o.stage),
+                            o.lower_bound
+                        ));
+                    }
+                });
+        });
+    if let Some(motion) = clicked {
+        app.compare(motion);
+    }
+}
+
+/// How a stage reads in the UI.
+pub fn stage_name(stage: Stage) -> &'static str {
+    match stage {
+        Stage::Excluded => "excluded (the query)",
+        Stage::PrunedByOrder => "pruned by order bound",
+        Stage::PrunedByBound => "pruned by bound",
+        Stage::Abandoned => "abandoned cDTW",
+        Stage::Computed => "full cDTW",
+        Stage::Cancelled => "cancelled",
+    }
+}

@@ -1,0 +1,166 @@
+//! The parameters panel: sigma (envelope and curve), delta, epsilon, working length, k or
+//! range, bound mode and cost mode. Every change is seen at once by the plots; the query re-runs
+//! after a short pause (the debounce lives in `mod.rs`).
+
+use crate::search::{BoundMode, CostMode, IndexParams, QueryKind, ScanOptions};
+use egui::Ui;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// What the explorer remembers between runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub params: IndexParams,
+    pub delta: f64,
+    pub k: usize,
+    pub range: bool,
+    pub bound: BoundMode,
+    pub cost: CostMode,
+    /// The last library opened from disk (None: the demo).
+    pub last_path: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            params: IndexParams::default(),
+            delta: 10.0,
+            k: 10,
+            range: false,
+            bound: BoundMode::Cascade,
+            cost: CostMode::Paper,
+            last_path: None,
+        }
+    }
+}
+
+impl Settings {
+    /// The scan options these settings ask for (threads: all cores).
+    pub fn scan_options(&self, exclude: Vec<usize>) -> ScanOptions {
+        ScanOptions {
+            kind: if self.range {
+                QueryKind::Range
+            } else {
+                QueryKind::Nearest(self.k.max(1))
+            },
+            bound: self.bound,
+            cost: self.cost,
+            delta: self.delta,
+            threads: 0,
+            exclude,
+            weights: None,
+            dependent: false,
+        }
+    }
+
+    /// True when `other` asks for the same search (the last path aside).
+    pub fn same_search(&self, other: &Settings) -> bool {
+        self.params == other.params
+            && self.delta == other.delta
+            && self.k == other.k
+            && self.range == other.range
+            && self.bound == other.bound
+            && self.cost == other.cost
+    }
+}
+
+/// The bound modes as the menu lists them, with what each is.
+pub const BOUNDS: [(BoundMode, &str); 6] = [
+    (BoundMode::Cascade, "cascade (exact, fastest)"),
+    (BoundMode::Keogh, "keogh (exact)"),
+    (BoundMode::Lowe, "lowe (exact LB_Keogh_Lowe)"),
+    (BoundMode::Kim, "kim (exact)"),
+    (BoundMode::None, "none (brute force)"),
+    (
+        BoundMode::LowePaper,
+        "lowe-paper (approximate, the paper's)",
+    ),
+];
+
+const COSTS: [(CostMode, &str); 3] = [
+    (CostMode::Paper, "paper: |dp| + |dt|"),
+    (CostMode::Abs, "abs: |dp|"),
+    (CostMode::Squared, "squared: dp²"),
+];
+
+fn bound_label(bound: BoundMode) -> &'static str {
+    BOUNDS
+        .iter()
+        .find(|(b, _)| *b == bound)
+        .map_or("?", |(_, label)| label)
+}
+
+fn cost_label(cost: CostMode) -> &'static str {
+    COSTS
+        .iter()
+        .find(|(c, _)| *c == cost)
+        .map_or("?", |(_, label)| label)
+}
+
+/// Shows the parameters; true when any changed.
+pub fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
+    let before = settings.clone();
+    let p = &mut settings.params;
+    ui.add(
+        egui::Slider::new(&mut p.epsilon, 0.0..=1.0)
+            .text("epsilon")
+            .step_by(0.01),
+    )
+    .on_hover_text("Band radius r = floor(epsilon × m) for cDTW and the envelopes");
+    ui.label(format!("band radius r = {}", p.band()));
+    ui.add(
+        egui::Slider::new(&mut p.sigma_envelope, 0.5..=30.0)
+            .text("sigma envelope")
+            .suffix("°"),
+    )
+    .on_hover_text("Simplification threshold of the upper and lower envelopes (modified Lowe)");
+    ui.add(
+        egui::Slider::new(&mut p.sigma_curve, 0.5..=30.0)
+            .text("sigma curve")
+            .suffix("°"),
+    )
+    .on_hover_text("Simplification threshold of the curves (Lowe)");
+    ui.add(
+        egui::Slider::new(&mut p.length, 8..=1024)
+            .logarithmic(true)
+            .text("length m"),
+    )
+    .on_hover_text("Working length: every curve is resampled to m points");
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut settings.range, false, "k nearest");
+        ui.selectable_value(&mut settings.range, true, "range");
+    });
+    if settings.range {
+        ui.add(
+            egui::Slider::new(&mut settings.delta, 0.0..=60.0)
+                .text("delta")
+                .suffix("°"),
+        )
+        .on_hover_text("Range query: distance <= delta × m × curves");
+    } else {
+        ui.add(egui::Slider::new(&mut settings.k, 1..=50).text("k"));
+    }
+    egui::ComboBox::from_label("bound")
+        .selected_text(bound_label(settings.bound))
+        .show_ui(ui, |ui| {
+            for (bound, label) in BOUNDS {
+                ui.selectable_value(&mut settings.bound, bound, label);
+            }
+        });
+    egui::ComboBox::from_label("cost")
+        .selected_text(cost_label(settings.cost))
+        .show_ui(ui, |ui| {
+            for (cost, label) in COSTS {
+                ui.selectable_value(&mut settings.cost, cost, label);
+            }
+        });
+    if ui.button("Reset parameters").clicked() {
+        let last = settings.last_path.take();
+        *settings = Settings {
+            last_path: last,
+            ..Settings::default()
+        };
+    }
+    !settings.same_search(&before)
+}

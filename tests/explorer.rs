@@ -1,0 +1,323 @@
+//! The explorer, driven headless with egui_kittest as a person would: widgets found by role and
+//! label. Rendering (the snapshots) goes through wgpu; on Linux that is Mesa's lavapipe
+//! (Debian's mesa-vulkan-drivers). Create or refresh the snapshots with UPDATE_SNAPSHOTS=1.
+
+#![cfg(feature = "gui")]
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use mocurve::app::jobs::Source;
+use mocurve::app::{Explorer, Settings, View};
+use mocurve::search::{BoundMode, MotionFeatures, NoSink, SearchIndex, scan};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+fn harness(source: Source) -> Harness<'static, Explorer> {
+    let app = Explorer::new(source, Settings::default());
+    let mut harness = Harness::builder()
+        .with_size([1500.0, 950.0])
+        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+/// Steps until the explorer has nothing running or pending, then lets the layout settle.
+fn settle(harness: &mut Harness<'static, Explorer>) {
+    let started = Instant::now();
+    loop {
+        harness.step();
+        if !harness.state().is_busy() {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the explorer did not settle"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(3);
+}
+
+fn motion_index(harness: &Harness<'static, Explorer>, name: &str) -> usize {
+    let library = harness.state().library.as_ref().unwrap();
+    library
+        .clips
+        .iter()
+        .position(|c| c.file_name() == name)
+        .unwrap()
+}
+
+/// Selects a motion as a person would: types its name into the filter, clicks its row.
+fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .click();
+    harness.run_steps(1);
+    harness.state_mut().filter.clear();
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .type_text(name);
+    harness.run_steps(2);
+    harness
+        .get_all_by_role_and_label(Role::Button, name)
+        .next()
+        .unwrap()
+        .click();
+    settle(harness);
+}
+
+fn run_query_on(harness: &mut Harness<'static, Explorer>, name: &str) {
+    select(harness, name);
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(harness);
+}
+
+/// Hides what changes from run to run (timings) before a snapshot.
+fn mask_timings(harness: &mut Harness<'static, Explorer>) {
+    let rects: Vec<egui::Rect> = harness
+        .query_all_by_label_contains(" ms")
+        .map(|n| n.rect())
+        .collect();
+    for rect in rects {
+        harness.mask(rect);
+    }
+}
+
+#[test]
+fn opens_on_the_demo_library_and_shows_the_selected_motion() {
+    let mut harness = harness(Source::Demo);
+    let library = harness.state().library.as_ref().unwrap();
+    assert_eq!(library.clips.len(), 35);
+    assert!(library.failures.is_empty());
+    assert!(harness.query_all_by_label("Library").count() >= 1);
+    harness.get_by_label_contains("embedded demo library — 35 motions, 0 failed");
+    // The first motion is selected at once and its ten curves are listed.
+    harness.get_by_label_contains("Motion: bow_big_001.bvh");
+    select(&mut harness, "squat_big_001.bvh");
+    let squat = motion_index(&harness, "squat_big_001.bvh");
+    assert_eq!(harness.state().selected, Some(squat));
+    harness.get_by_label("Motion: squat_big_001.bvh");
+    for bone in mocurve::curve::DEFAULT_BONE_NAMES {
+        harness.get_by_role_and_label(Role::CheckBox, bone);
+    }
+    let band = harness.state().drawn_band.unwrap();
+    assert_eq!(band.radius, 25, "epsilon 0.2 at length 128");
+    assert!(band.mean_width > 0.0);
+    // Hiding a curve is one click.
+    harness
+        .get_by_role_and_label(Role::CheckBox, "r_thigh")
+        .click();
+    harness.run_steps(2);
+    assert!(!harness.state().visible_curves[8]);
+    harness
+        .get_by_role_and_label(Role::CheckBox, "r_thigh")
+        .click();
+    harness.run_steps(2);
+    harness.snapshot("explorer_library_and_motion");
+}
+
+#[test]
+fn a_query_ranks_matches_as_the_engine_does() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "walk_normal_001.bvh");
+    let state = harness.state();
+    let results = state.results.as_ref().expect("the query ran");
+    assert!(results.result.exact);
+    let library = state.library.as_ref().unwrap();
+    let query = motion_index(&harness, "walk_normal_001.bvh");
+    // The engine's own answer with the same settings.
+    let settings = Settings::default();
+    let index = SearchIndex::build(&library.curves, settings.params).unwrap();
+    let features = MotionFeatures::new(&library.curves[query], &settings.params);
+    let engine = scan(
+        &index,
+        &features,
+        &settings.scan_options(vec![query]),
+        &AtomicBool::new(false),
+        &NoSink,
+    )
+    .unwrap();
+    let ui_order: Vec<usize> = results.result.matches.iter().map(|m| m.motion).collect();
+    let engine_order: Vec<usize> = engine.matches.iter().map(|m| m.motion).collect();
+    assert_eq!(ui_order.len(), 10);
+    assert_eq!(ui_order, engine_order);
+    // The list shows them, ranked, and the nearest are walks.
+    for m in &engine.matches {
+        let name = library.clips[m.motion].file_name();
+        // The library list is filtered to the query's name: what shows is the match list.
+        assert!(
+            harness.query_all_by_label(&name).count() >= 1,
+            "{name} not listed"
+        );
+    }
+    assert_eq!(
+        library.clips[engine_order[0]].label.as_deref(),
+        Some("walk")
+    );
+    harness.get_by_label_contains("Exact: the same answer");
+    // The first match of another action: its curves leave the query's envelope.
+    let other = *engine_order
+        .iter()
+        .find(|&&m| library.clips[m].label.as_deref() != Some("walk"))
+        .unwrap();
+    let other_name = library.clips[other].file_name();
+    mask_timings(&mut harness);
+    harness.snapshot("explorer_matches");
+    // Clicking a match opens the comparison: the outlier area is LB_Keogh_Lowe (paper form).
+    harness
+        .get_all_by_role_and_label(Role::Button, &other_name)
+        .last()
+        .unwrap()
+        .click();
+    settle(&mut harness);
+    assert_eq!(harness.state().view, View::Comparison);
+    assert_eq!(harness.state().compare_with, Some(other));
+    let area = harness.state().drawn_outlier_area.unwrap();
+    assert!(area > 0.0 && area.is_finite(), "outlier area {area}");
+    harness.get_by_label_contains("outlier area S(V', U', L')");
+    mask_timings(&mut harness);
+    harness.snapshot("explorer_comparison");
+}
+
+#[test]
+fn the_epsilon_slider_widens_the_envelope_band() {
+    let mut harness = harness(Source::Demo);
+    let before = harness.state().drawn_band.unwrap();
+    assert_eq!(harness.state().envelope_radius(), 25);
+    harness
+        .get_by_role_and_label(Role::Slider, "epsilon")
+        .set_value_accesskit(0.5);
+    settle(&mut harness);
+    assert!((harness.state().settings.params.epsilon - 0.5).abs() < 1e-9);
+    assert_eq!(harness.state().envelope_radius(), 64);
+    let after = harness.state().drawn_band.unwrap();
+    assert_eq!(after.radius, 64);
+    assert!(
+        after.mean_width > before.mean_width,
+        "band {} -> {}",
+        before.mean_width,
+        after.mean_width
+    );
+    harness.get_by_label("band radius r = 64");
+}
+
+#[test]
+fn the_paper_mode_labels_its_results_approximate_and_reruns_by_itself() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "kick_normal_001.bvh");
+    assert!(harness.state().results.as_ref().unwrap().result.exact);
+    harness
+        .get_by_role_and_label(Role::ComboBox, "bound")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "lowe-paper (approximate, the paper's)")
+        .click();
+    settle(&mut harness);
+    assert_eq!(harness.state().settings.bound, BoundMode::LowePaper);
+    let results = harness.state().results.as_ref().unwrap();
+    assert_eq!(
+        results.settings.bound,
+        BoundMode::LowePaper,
+        "the query re-ran"
+    );
+    assert!(!results.result.exact);
+    harness.get_by_label("Approximate (paper mode): LB_Keogh_Lowe may drop true matches.");
+}
+
+fn copy_demo_files(dir: &Path, names: &[&str]) {
+    for name in names {
+        let text = mocurve::demo::FILES
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap()
+            .1;
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+}
+
+#[test]
+fn a_folder_with_a_corrupt_file_lists_its_error_and_loads_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_demo_files(
+        dir.path(),
+        &[
+            "walk_normal_001.bvh",
+            "run_fast_001.bvh",
+            "bow_slow_001.bvh",
+        ],
+    );
+    std::fs::write(
+        dir.path().join("corrupt.bvh"),
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n}\n",
+    )
+    .unwrap();
+    let harness = harness(Source::Path(dir.path().to_path_buf()));
+    let library = harness.state().library.as_ref().unwrap();
+    assert_eq!(library.clips.len(), 3);
+    assert_eq!(library.failures.len(), 1);
+    let error = library.failures[0].error.to_string();
+    assert!(
+        error.contains("corrupt.bvh:5:"),
+        "names the file and line 5: {error}"
+    );
+    harness.get_by_label("1 files failed to load");
+    harness.get_by_label("corrupt.bvh");
+    harness.get_by_label(&error);
+    for name in [
+        "walk_normal_001.bvh",
+        "run_fast_001.bvh",
+        "bow_slow_001.bvh",
+    ] {
+        harness.get_by_role_and_label(Role::Button, name);
+    }
+}
+
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn dropping_a_file_on_the_window_opens_it() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_demo_files(dir.path(), &["jump_big_001.bvh"]);
+    let mut harness = harness(Source::Demo);
+    let file = dir.path().join("jump_big_001.bvh");
+    harness
+        .input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(file.clone())));
+    settle(&mut harness);
+    let library = harness.state().library.as_ref().unwrap();
+    assert_eq!(library.source, Source::Path(file.clone()));
+    assert_eq!(library.clips.len(), 1);
+    assert_eq!(harness.state().settings.last_path, Some(file));
+}
+
+#[test]
+fn space_plays_and_pauses_the_motion() {
+    let mut harness = harness(Source::Demo);
+    assert!(!harness.state().player.playing);
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(4);
+    assert!(harness.state().player.playing);
+    assert!(harness.state().player.frame > 0, "playback advances");
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(1);
+    assert!(!harness.state().player.playing);
+}
