@@ -78,11 +78,12 @@ fn run_query_on(harness: &mut Harness<'static, Explorer>, name: &str) {
     settle(harness);
 }
 
-/// Hides what changes from run to run (timings) before a snapshot.
+/// Hides what changes from run to run (timings) before a snapshot: from each such label's
+/// left edge, a fixed width, so the mask does not move with the text's length.
 fn mask_timings(harness: &mut Harness<'static, Explorer>) {
     let rects: Vec<egui::Rect> = harness
         .query_all_by_label_contains(" ms")
-        .map(|n| n.rect())
+        .map(|n| egui::Rect::from_min_size(n.rect().min, egui::vec2(420.0, n.rect().height())))
         .collect();
     for rect in rects {
         harness.mask(rect);
@@ -320,4 +321,61 @@ fn space_plays_and_pauses_the_motion() {
     harness.key_press(egui::Key::Space);
     harness.run_steps(1);
     assert!(!harness.state().player.playing);
+}
+
+#[test]
+fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
+    let mut harness = harness(Source::Demo);
+    select(&mut harness, "run_normal_001.bvh");
+    let rect = harness.state().curves_plot_rect.unwrap();
+    let at = |f: f32| egui::pos2(rect.left() + f * rect.width(), rect.center().y);
+    harness.hover_at(at(0.3));
+    harness.step();
+    harness.drag_at(at(0.3));
+    harness.step();
+    for f in [0.35, 0.45, 0.55, 0.65] {
+        harness.hover_at(at(f));
+        harness.step();
+    }
+    harness.drop_at(at(0.65));
+    settle(&mut harness);
+    let (a, b) = harness.state().selection.expect("the drag selected frames");
+    assert!(a > 0 && b > a + 20, "selected {a}..{b}");
+    harness.get_by_label(&format!("selected frames {a}..{b}"));
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let state = harness.state();
+    let query = state.query.unwrap();
+    assert_eq!(query.frames, (a, b));
+    // The engine's answer for that slice.
+    let library = state.library.as_ref().unwrap();
+    let settings = Settings::default();
+    let index = SearchIndex::build(&library.curves, settings.params).unwrap();
+    let features = MotionFeatures::new(&library.curves[query.motion].slice(a..b), &settings.params);
+    let engine = scan(
+        &index,
+        &features,
+        &settings.scan_options(vec![query.motion]),
+        &AtomicBool::new(false),
+        &NoSink,
+    )
+    .unwrap();
+    let results = state.results.as_ref().unwrap();
+    assert_eq!(results.query.frames, (a, b));
+    assert_eq!(results.result.matches, engine.matches);
+    // Export gives the same list, as CSV and as the CLI's JSON.
+    let csv = state.export_text(mocurve::app::export::Format::Csv).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), engine.matches.len());
+    for (row, m) in rows.iter().zip(&engine.matches) {
+        assert!(row.contains(&library.clips[m.motion].file_name()), "{row}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&state.export_text(mocurve::app::export::Format::Json).unwrap())
+            .unwrap();
+    assert_eq!(json["query"]["frames"], serde_json::json!([a, b]));
+    assert_eq!(json["matches"].as_array().unwrap().len(), engine.matches.len());
+    assert_eq!(json["stats"]["exact"], true);
 }

@@ -132,6 +132,8 @@ pub struct Explorer {
     changed_at: Option<f64>,
     pub drawn_band: Option<DrawnBand>,
     pub drawn_outlier_area: Option<f64>,
+    /// Where the curves plot was drawn last (tests drag on it).
+    pub curves_plot_rect: Option<egui::Rect>,
     /// A dialog for the shell to open (taken by it).
     pub dialog: Option<DialogRequest>,
     pub status: String,
@@ -170,6 +172,7 @@ impl Explorer {
             changed_at: None,
             drawn_band: None,
             drawn_outlier_area: None,
+            curves_plot_rect: None,
             dialog: None,
             status: String::new(),
         }

@@ -233,6 +233,7 @@ fn curves_plot(ui: &mut Ui, app: &mut Explorer, clip: &crate::motion::Clip) {
         });
     let pointer = response.inner;
     let r = &response.response;
+    app.curves_plot_rect = Some(r.rect);
     let frame_at = |x: f64| x.round().clamp(0.0, n.saturating_sub(1) as f64) as usize;
     if let Some(p) = pointer {
         if r.clicked() {
