@@ -366,16 +366,24 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     assert_eq!(results.query.frames, (a, b));
     assert_eq!(results.result.matches, engine.matches);
     // Export gives the same list, as CSV and as the CLI's JSON.
-    let csv = state.export_text(mocurve::app::export::Format::Csv).unwrap();
+    let csv = state
+        .export_text(mocurve::app::export::Format::Csv)
+        .unwrap();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), engine.matches.len());
     for (row, m) in rows.iter().zip(&engine.matches) {
         assert!(row.contains(&library.clips[m.motion].file_name()), "{row}");
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&state.export_text(mocurve::app::export::Format::Json).unwrap())
-            .unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &state
+            .export_text(mocurve::app::export::Format::Json)
+            .unwrap(),
+    )
+    .unwrap();
     assert_eq!(json["query"]["frames"], serde_json::json!([a, b]));
-    assert_eq!(json["matches"].as_array().unwrap().len(), engine.matches.len());
+    assert_eq!(
+        json["matches"].as_array().unwrap().len(),
+        engine.matches.len()
+    );
     assert_eq!(json["stats"]["exact"], true);
 }
