@@ -8,5 +8,6 @@ pub mod app;
 pub mod cli;
 pub mod curve;
 pub mod demo;
+pub mod eval;
 pub mod motion;
 pub mod search;

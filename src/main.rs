@@ -29,6 +29,62 @@ enum Command {
         #[arg(long, value_name = "PATH")]
         open: Option<PathBuf>,
     },
+    /// Reproduce the paper's experiments (figures 13-15, false dismissals) on sets built from
+    /// the clips of DIR; writes CSV, SVG charts and report.md.
+    Experiment {
+        /// Folder of clips (searched recursively).
+        dir: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "experiment")]
+        out: PathBuf,
+        /// Motions per set.
+        #[arg(long, default_value_t = 270)]
+        motions: usize,
+        /// Queries per length.
+        #[arg(long, default_value_t = 50)]
+        queries: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Working lengths, comma-separated.
+        #[arg(long, default_value = "32,64,128,256,512,1024", value_delimiter = ',')]
+        lengths: Vec<usize>,
+        /// Threads of the parallel scans.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        load: LoadArgs,
+    },
+    /// Leave-one-out retrieval quality over labelled clips: 1-NN accuracy, precision@k, MAP
+    /// and confusion matrices, for bone-angle cDTW in each cost mode and for baselines.
+    Evaluate {
+        /// Folder of clips (searched recursively).
+        dir: PathBuf,
+        /// A CSV with a `file` column and a label column (default: labels.csv beside clips).
+        #[arg(long, value_name = "CSV")]
+        labels: Option<PathBuf>,
+        /// The label column.
+        #[arg(long, default_value = "content")]
+        label_column: String,
+        /// Precision at these k, comma-separated.
+        #[arg(long = "k", default_value = "1,5,10", value_delimiter = ',')]
+        ks: Vec<usize>,
+        /// Working length m.
+        #[arg(long, default_value_t = 128)]
+        length: usize,
+        /// Band: r = floor(epsilon * m).
+        #[arg(long, default_value_t = 0.2)]
+        epsilon: f64,
+        /// Also write confusion matrices (CSV, SVG) and evaluation.md here.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        load: LoadArgs,
+    },
     /// Write the procedural demo library (walk, run, jump, wave, kick, squat, bow) as BVH files
     /// with a labels.csv.
     Synth {
@@ -130,6 +186,92 @@ fn main() -> ExitCode {
     let command = args.command.unwrap_or(Command::Gui { open: args.open });
     match command {
         Command::Gui { open } => gui(open),
+        Command::Experiment {
+            dir,
+            out,
+            motions,
+            queries,
+            seed,
+            lengths,
+            threads,
+            quiet,
+            load,
+        } => {
+            let options = match load.options() {
+                Ok(options) => options,
+                Err(error) => return usage(error),
+            };
+            if lengths.iter().any(|&m| m < 2) || lengths.is_empty() {
+                return usage("--lengths: every length must be at least 2");
+            }
+            if motions < 2 || queries == 0 {
+                return usage("--motions must be at least 2 and --queries at least 1");
+            }
+            let config = mocurve::eval::experiment::ExperimentConfig {
+                motions,
+                queries,
+                seed,
+                lengths,
+                threads,
+                ..Default::default()
+            };
+            match cli::experiment::run(&dir, &out, &config, &options, quiet) {
+                Ok(files) => {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(error) => usage(error),
+            }
+        }
+        Command::Evaluate {
+            dir,
+            labels,
+            label_column,
+            ks,
+            length,
+            epsilon,
+            out,
+            json,
+            load,
+        } => {
+            let options = match load.options() {
+                Ok(options) => options,
+                Err(error) => return usage(error),
+            };
+            if !(0.0..=1.0).contains(&epsilon) {
+                return usage(format!("--epsilon {epsilon}: must be in [0, 1]"));
+            }
+            let args = cli::evaluate::EvaluateArgs {
+                dir,
+                labels,
+                label_column,
+                ks,
+                length,
+                epsilon,
+                out,
+            };
+            match cli::evaluate::run(&args, &options) {
+                Ok((scores, clips)) => {
+                    if json {
+                        match serde_json::to_string_pretty(&scores) {
+                            Ok(text) => println!("{text}"),
+                            Err(error) => return usage(error),
+                        }
+                    } else {
+                        print!("{}", cli::evaluate::table(&scores, clips));
+                    }
+                    if let Some(dir) = &args.out
+                        && let Err(error) = cli::evaluate::write_outputs(&scores, clips, dir)
+                    {
+                        return usage(format!("{}: {error}", dir.display()));
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(error) => usage(error),
+            }
+        }
         Command::Synth { out_dir, seed } => match cli::synth::run(&out_dir, seed) {
             Ok(count) => {
                 println!(

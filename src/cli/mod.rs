@@ -1,5 +1,7 @@
 //! The command line's commands; `main.rs` only parses arguments and calls these.
 
+pub mod evaluate;
+pub mod experiment;
 pub mod inspect;
 pub mod query;
 pub mod synth;

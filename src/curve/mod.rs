@@ -4,6 +4,7 @@
 pub mod bones;
 pub mod envelope;
 pub mod geometry;
+pub mod heading;
 pub mod resample;
 pub mod simplify;
 

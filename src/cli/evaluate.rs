@@ -1,0 +1,174 @@
+//! `mocurve evaluate DIR`: leave-one-out retrieval over labelled clips for every distance,
+//! printed as a table or JSON; with `--out`, also the confusion matrices (CSV, SVG) and a
+//! markdown summary.
+
+use super::UsageError;
+use crate::eval::chart::heat_map;
+use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
+use crate::motion::{Library, LoadOptions};
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to evaluate.
+pub struct EvaluateArgs {
+    pub dir: PathBuf,
+    pub labels: Option<PathBuf>,
+    pub label_column: String,
+    pub ks: Vec<usize>,
+    pub length: usize,
+    pub epsilon: f64,
+    pub out: Option<PathBuf>,
+}
+
+/// Reads `file -> label` from a CSV with a header naming `file` and `column`.
+pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, String>, UsageError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let find = |name: &str| {
+        header.iter().position(|c| *c == name).ok_or_else(|| {
+            UsageError(format!(
+                "{}:1: no column {name:?} (columns: {})",
+                path.display(),
+                header.join(", ")
+            ))
+        })
+    };
+    let (file, label) = (find("file")?, find(column)?);
+    Ok(lines
+        .filter_map(|line| {
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            Some((
+                fields.get(file)?.to_string(),
+                fields.get(label)?.to_string(),
+            ))
+        })
+        .collect())
+}
+
+/// Runs every method; returns the scores and how many clips were labelled.
+pub fn run(args: &EvaluateArgs, options: &LoadOptions) -> Result<(Vec<Scores>, usize), UsageError> {
+    if args.length < 2 {
+        return Err(UsageError("--length must be at least 2".into()));
+    }
+    if args.ks.is_empty() || args.ks.contains(&0) {
+        return Err(UsageError("--k: every k must be at least 1".into()));
+    }
+    let library = Library::load(&args.dir, options, &|_| {});
+    for failure in &library.failures {
+        eprintln!("mocurve: skipped {}", failure.error);
+    }
+    let labels = match (&args.labels, args.label_column.as_str()) {
+        (Some(path), column) => Some(read_label_column(path, column)?),
+        (None, "content") => None,
+        (None, column) => Some(read_label_column(&args.dir.join("labels.csv"), column)?),
+    };
+    let items: Vec<Item> = library
+        .clips
+        .iter()
+        .filter_map(|clip| {
+            let label = match &labels {
+                Some(map) => map.get(&clip.file_name()).cloned(),
+                None => clip.label.clone(),
+            }?;
+            Some(Item::new(clip, label, args.length))
+        })
+        .collect();
+    if items.len() < 2 {
+        return Err(UsageError(format!(
+            "{}: fewer than two labelled clips (labels from a `file,{}` CSV)",
+            args.dir.display(),
+            args.label_column
+        )));
+    }
+    let scores = Method::ALL
+        .iter()
+        .map(|&m| score(&items, m, args.length, args.epsilon, &args.ks))
+        .collect();
+    Ok((scores, items.len()))
+}
+
+/// A readable table of the scores.
+pub fn table(scores: &[Scores], clips: usize) -> String {
+    let mut out = String::new();
+    let ks: Vec<usize> = scores
+        .first()
+        .map(|s| s.precision.iter().map(|p| p.0).collect())
+        .unwrap_or_default();
+    let _ = write!(out, "| method | 1-NN accuracy |");
+    for k in &ks {
+        let _ = write!(out, " P@{k} |");
+    }
+    let _ = writeln!(out, " MAP | ms | what |");
+    let _ = writeln!(out, "|---|---:|{}---:|---:|---|", "---:|".repeat(ks.len()));
+    for s in scores {
+        let _ = write!(out, "| {} | {:.3} |", s.method, s.one_nn_accuracy);
+        for (_, p) in &s.precision {
+            let _ = write!(out, " {p:.3} |");
+        }
+        let _ = writeln!(
+            out,
+            " {:.3} | {:.0} | {} |",
+            s.mean_average_precision,
+            s.elapsed_ms,
+            s.description.replace('|', "\\|")
+        );
+    }
+    let _ = writeln!(out, "\n{clips} labelled clips, leave-one-out.");
+    out
+}
+
+/// Writes the confusion matrices and a summary into `dir`.
+pub fn write_outputs(scores: &[Scores], clips: usize, dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    let mut md = String::from("# mocurve evaluate\n\n");
+    let _ = writeln!(md, "Machine: {}.\n", crate::eval::report::machine_line());
+    md.push_str(&table(scores, clips));
+    md.push_str("\n## Most confused label pairs (true -> 1-NN), per method\n\n");
+    for s in scores {
+        let name = s.method.replace('+', "_");
+        let mut csv = format!("label,{}\n", s.labels.join(","));
+        for (label, row) in s.labels.iter().zip(&s.confusion) {
+            let cells: Vec<String> = row.iter().map(usize::to_string).collect();
+            let _ = writeln!(csv, "{label},{}", cells.join(","));
+        }
+        let path = dir.join(format!("confusion_{name}.csv"));
+        std::fs::write(&path, csv)?;
+        written.push(path);
+        let svg = heat_map(
+            &format!("1-NN confusion: {}", s.method),
+            &s.labels,
+            &s.confusion,
+        )
+        .map_err(std::io::Error::other)?;
+        let path = dir.join(format!("confusion_{name}.svg"));
+        std::fs::write(&path, svg)?;
+        written.push(path);
+        let pairs: Vec<String> = top_confusions(s, 5)
+            .into_iter()
+            .map(|(a, b, c)| format!("{a} -> {b} ({c})"))
+            .collect();
+        let _ = writeln!(
+            md,
+            "- {}: {} ([matrix](confusion_{name}.svg))",
+            s.method,
+            if pairs.is_empty() {
+                "none".into()
+            } else {
+                pairs.join(", ")
+            }
+        );
+    }
+    let path = dir.join("evaluation.md");
+    std::fs::write(&path, md)?;
+    written.push(path);
+    Ok(written)
+}

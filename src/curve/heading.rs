@@ -1,0 +1,122 @@
+//! Curves that see heading, beyond the paper. The ten bone angles are measured against the
+//! trunk, so a walk to the left and a walk to the right, or a left and a right turn, give the
+//! same curves. Three extra curves, in degrees like the bone angles:
+//!
+//! - `travel_forward`: the angle between the root's horizontal velocity and the body's facing
+//!   direction (0 forward, 180 backward);
+//! - `travel_left`: the angle between that velocity and the body's left (0 to the left, 180 to
+//!   the right); both are 90 while the root barely moves (under half a trunk length per second);
+//! - `turn`: 90 plus half the turn rate about the up axis in degrees per second, clamped to
+//!   [0, 180] (above 90 turning left, below turning right);
+//! - `facing`: 90 plus half the body's heading about the up axis from the rig's rest facing
+//!   (all rotations zero), so a take facing its capture space's left reads above 90 and one
+//!   facing right below. On bandai1, walk-left and walk-right are straight walks towards the
+//!   capture space's left and right: only this curve tells them apart well.
+//!
+//! Facing comes from the hips: left = the horizontal part of right hip -> left hip; forward =
+//! left x up.
+
+use super::bones::{BoneAngleCurves, angle_between_deg};
+use crate::motion::kinematics::pose_frame;
+use crate::motion::{CanonicalJoint, Clip, JointSource};
+use glam::DVec3;
+
+/// The names of the heading curves, in order.
+pub const HEADING_NAMES: [&str; 4] = ["travel_forward", "travel_left", "turn", "facing"];
+
+fn canonical(positions: &[DVec3], source: JointSource) -> DVec3 {
+    let at = |i: usize| positions.get(i).copied().unwrap_or(DVec3::ZERO);
+    match source {
+        JointSource::Joint(i) => at(i),
+        JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
+    }
+}
+
+/// The heading curves of a clip, one value per frame.
+pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
+    let positions = clip.motion.joint_positions();
+    let frames = positions.frame_count();
+    let up = clip.up_axis.vector().normalize_or(DVec3::Y);
+    let flat = |v: DVec3| v - up * v.dot(up);
+    let source = |j| clip.mapping.source(j);
+    let mut root = Vec::with_capacity(frames);
+    let mut left = Vec::with_capacity(frames);
+    let mut trunk = 0.0;
+    for f in 0..frames {
+        let p = positions.frame(f);
+        let r = canonical(p, source(CanonicalJoint::Root));
+        let chest = canonical(p, source(CanonicalJoint::Chest));
+        trunk += (chest - r).length();
+        let hips =
+            canonical(p, source(CanonicalJoint::LHip)) - canonical(p, source(CanonicalJoint::RHip));
+        left.push(flat(hips).normalize_or(DVec3::X));
+        root.push(r);
+    }
+    let trunk = trunk / frames.max(1) as f64;
+    let dt = clip.motion.frame_time_secs.max(1e-6);
+    let mut out: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(frames));
+    // A fixed horizontal basis to measure the heading angle in.
+    let e1 = flat(if up.x.abs() < 0.9 { DVec3::X } else { DVec3::Z }).normalize_or(DVec3::X);
+    let e2 = up.cross(e1);
+    let heading = |l: DVec3| {
+        let forward = l.cross(up);
+        forward.dot(e2).atan2(forward.dot(e1)).to_degrees()
+    };
+    let wrap = |mut a: f64| {
+        while a > 180.0 {
+            a -= 360.0;
+        }
+        while a < -180.0 {
+            a += 360.0;
+        }
+        a
+    };
+    // The rest pose's facing: every channel zero.
+    let mut rest = Vec::new();
+    let mut scratch = Vec::new();
+    let zeros = vec![0.0; clip.motion.skeleton.values_per_frame];
+    pose_frame(&clip.motion.skeleton, &zeros, &mut rest, &mut scratch);
+    let rest_left = flat(
+        canonical(&rest, source(CanonicalJoint::LHip))
+            - canonical(&rest, source(CanonicalJoint::RHip)),
+    )
+    .normalize_or(DVec3::X);
+    let rest_heading = heading(rest_left);
+    // Heading grows counter-clockwise about up, from forward towards left (left = up x
+    // forward), whatever the rig's axes.
+    for f in 0..frames {
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(frames.saturating_sub(1)));
+        let span = (b - a).max(1) as f64 * dt;
+        let velocity = flat(root[b] - root[a]) / span;
+        let forward = left[f].cross(up);
+        let moving = velocity.length() > 0.5 * trunk;
+        out[0].push(if moving {
+            angle_between_deg(velocity, forward)
+        } else {
+            90.0
+        });
+        out[1].push(if moving {
+            angle_between_deg(velocity, left[f])
+        } else {
+            90.0
+        });
+        let turn = wrap(heading(left[b]) - heading(left[a]));
+        out[2].push((90.0 + 0.5 * turn / span).clamp(0.0, 180.0));
+        let facing = wrap(heading(left[f]) - rest_heading);
+        out[3].push((90.0 + 0.5 * facing).clamp(0.0, 180.0));
+    }
+    out
+}
+
+/// The clip's curves with the heading curves after them.
+pub fn with_heading(clip: &Clip) -> BoneAngleCurves {
+    let mut names = clip.curves.names().to_vec();
+    let mut curves: Vec<Vec<f64>> = (0..clip.curves.curve_count())
+        .map(|k| clip.curves.curve(k).to_vec())
+        .collect();
+    for (name, curve) in HEADING_NAMES.iter().zip(heading_curves(clip)) {
+        names.push((*name).to_string());
+        curves.push(curve);
+    }
+    BoneAngleCurves::from_curves(names, &curves).unwrap_or_else(|| clip.curves.clone())
+}

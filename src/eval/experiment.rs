@@ -1,0 +1,321 @@
+//! The paper's experiments (SPEC §9, paper §6): on sets of motions at several working lengths,
+//! P1 of the simplifications for several sigma (figure 13 a/b/c), P2 of every bound (figure 14),
+//! query times with and without bounds (figure 15), the false dismissals of the paper's
+//! LB_Keogh_Lowe against brute force, and how tight the bounds are (LB / cDTW).
+
+use crate::curve::BoneAngleCurves;
+use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
+use crate::search::bounds::{TimeLevels, lb_keogh};
+use crate::search::dataset::{SplitMix64, build_set};
+use crate::search::{
+    BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex,
+    scan,
+};
+use serde::Serialize;
+use std::sync::atomic::AtomicBool;
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentConfig {
+    pub motions: usize,
+    pub queries: usize,
+    pub seed: u64,
+    pub lengths: Vec<usize>,
+    pub sigmas: Vec<f64>,
+    /// Threads of the parallel scans (the paper's sequential scan always runs on one).
+    pub threads: usize,
+    pub epsilon: f64,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            motions: 270,
+            queries: 50,
+            seed: 1,
+            lengths: vec![32, 64, 128, 256, 512, 1024],
+            sigmas: vec![1.0, 2.0, 5.0, 10.0, 15.0, 20.0],
+            threads: 2,
+            epsilon: 0.2,
+        }
+    }
+}
+
+/// The modes each query runs with, brute force first (the oracle).
+pub const MODES: [BoundMode; 6] = [
+    BoundMode::None,
+    BoundMode::Kim,
+    BoundMode::Keogh,
+    BoundMode::Lowe,
+    BoundMode::Cascade,
+    BoundMode::LowePaper,
+];
+
+/// P1 at one length and sigma (percent of points kept).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct P1Row {
+    pub length: usize,
+    pub sigma: f64,
+    pub curve_pct: f64,
+    pub upper_pct: f64,
+    pub lower_pct: f64,
+}
+
+/// One query under one mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QueryRow {
+    pub length: usize,
+    pub query: usize,
+    pub mode: &'static str,
+    pub exact: bool,
+    pub threads: usize,
+    pub answer: usize,
+    pub distance: f64,
+    pub brute_answer: usize,
+    pub brute_distance: f64,
+    /// The answer is worse than brute force's (a false dismissal of the true nearest).
+    pub dismissed: bool,
+    pub p2: f64,
+    /// Candidates a bound pruned before any cDTW (abandoned cDTWs not counted).
+    pub bound_pruned: f64,
+    pub full_dtw: usize,
+    pub elapsed_ms: f64,
+}
+
+/// A mode at one length, over all queries.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeRow {
+    pub length: usize,
+    pub mode: &'static str,
+    pub exact: bool,
+    pub threads: usize,
+    pub queries: usize,
+    pub p2_mean: f64,
+    pub bound_pruned_mean: f64,
+    pub full_dtw_mean: f64,
+    pub time_mean_ms: f64,
+    pub time_median_ms: f64,
+    pub dismissals: usize,
+}
+
+/// How tight the bounds are at one length: mean of LB / cDTW over every (query, candidate).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TightnessRow {
+    pub length: usize,
+    pub band: usize,
+    pub keogh: f64,
+    pub time_levels: f64,
+    /// Mean nearest-neighbour distance over the mean distance: how far the nearest stands out.
+    pub nearest_over_mean: f64,
+}
+
+/// Everything the experiment measured.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct ExperimentResults {
+    pub p1: Vec<P1Row>,
+    pub queries: Vec<QueryRow>,
+    pub modes: Vec<ModeRow>,
+    pub tightness: Vec<TightnessRow>,
+    /// Clips the sets were made of, and how many clips each motion holds on average, per length.
+    pub clips: usize,
+    pub clips_per_motion: Vec<(usize, f64)>,
+}
+
+/// Progress of a run: `step` of `total` steps done, and what is running.
+pub trait Progress {
+    fn start(&self, _total: usize) {}
+    fn step(&self, _what: &str) {}
+}
+
+/// No progress report.
+pub struct Quiet;
+
+impl Progress for Quiet {}
+
+fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+fn p1_rows(index: &SearchIndex, length: usize, sigmas: &[f64]) -> Vec<P1Row> {
+    sigmas
+        .iter()
+        .map(|&sigma| {
+            let (mut kept, mut total) = ([0usize; 3], 0usize);
+            for motion in &index.motions {
+                for curve in &motion.curves {
+                    total += curve.values.len();
+                    kept[0] += lowe(&curve.values, sigma).indices.len();
+                    kept[1] += lowe_upper(&curve.envelope.upper, sigma).indices.len();
+                    kept[2] += lowe_lower(&curve.envelope.lower, sigma).indices.len();
+                }
+            }
+            let pct = |k: usize| 100.0 * k as f64 / total.max(1) as f64;
+            P1Row {
+                length,
+                sigma,
+                curve_pct: pct(kept[0]),
+                upper_pct: pct(kept[1]),
+                lower_pct: pct(kept[2]),
+            }
+        })
+        .collect()
+}
+
+/// Runs the experiment on `clips` (each clip's curves at its own length).
+pub fn run(
+    clips: &[BoneAngleCurves],
+    config: &ExperimentConfig,
+    progress: &dyn Progress,
+) -> Result<ExperimentResults, SearchError> {
+    if clips.is_empty() || config.motions < 2 {
+        return Err(SearchError::EmptyLibrary);
+    }
+    let queries = config.queries.clamp(1, config.motions);
+    progress.start(config.lengths.len() * (queries + 1));
+    let mut results = ExperimentResults {
+        clips: clips.len(),
+        ..ExperimentResults::default()
+    };
+    let cancel = AtomicBool::new(false);
+    for &length in &config.lengths {
+        let params = IndexParams {
+            length,
+            epsilon: config.epsilon,
+            ..IndexParams::default()
+        };
+        params.validate()?;
+        let set = build_set(clips, config.motions, length, config.seed);
+        let per_motion = set.iter().map(|m| m.clips.len()).sum::<usize>() as f64 / set.len() as f64;
+        results.clips_per_motion.push((length, per_motion));
+        let curves: Vec<BoneAngleCurves> = set.into_iter().map(|m| m.curves).collect();
+        let index = SearchIndex::build(&curves, params)?;
+        results.p1.extend(p1_rows(&index, length, &config.sigmas));
+        progress.step(&format!("length {length}: set and P1"));
+        let mut rng = SplitMix64::new(config.seed ^ length as u64);
+        let chosen: Vec<usize> = rng
+            .permutation(index.len())
+            .into_iter()
+            .take(queries)
+            .collect();
+        let band = params.band();
+        let (mut keogh_ratio, mut levels_ratio, mut pairs) = (0.0, 0.0, 0usize);
+        let mut nearest_over_mean = 0.0;
+        let mut scratch = Vec::new();
+        for &q in &chosen {
+            let query = &index.motions[q];
+            let mut brute = None;
+            for mode in MODES {
+                let threads = if mode == BoundMode::LowePaper {
+                    1
+                } else {
+                    config.threads
+                };
+                let options = ScanOptions {
+                    kind: QueryKind::Nearest(1),
+                    bound: mode,
+                    cost: CostMode::Paper,
+                    threads,
+                    exclude: vec![q],
+                    ..ScanOptions::default()
+                };
+                let r = scan(&index, query, &options, &cancel, &NoSink)?;
+                let Some(best) = r.matches.first().copied() else {
+                    continue;
+                };
+                if mode == BoundMode::None {
+                    // Tightness from brute force's full distances.
+                    let levels: Vec<TimeLevels> = query
+                        .curves
+                        .iter()
+                        .map(|c| TimeLevels::new(&c.values, band, CostMode::Paper))
+                        .collect();
+                    let (mut sum, mut n) = (0.0, 0usize);
+                    for (c, outcome) in r.outcomes.iter().enumerate() {
+                        let Some(d) = outcome.distance.filter(|d| *d > 0.0) else {
+                            continue;
+                        };
+                        let candidate = &index.motions[c];
+                        let mut k = 0.0;
+                        let mut t = 0.0;
+                        for ((qc, cc), lv) in
+                            query.curves.iter().zip(&candidate.curves).zip(&levels)
+                        {
+                            k += lb_keogh(&qc.envelope, &cc.values, CostMode::Paper, f64::INFINITY);
+                            t += lv.bound(&cc.values, CostMode::Paper, &mut scratch);
+                        }
+                        keogh_ratio += k / d;
+                        levels_ratio += t / d;
+                        pairs += 1;
+                        sum += d;
+                        n += 1;
+                    }
+                    if n > 0 && sum > 0.0 {
+                        nearest_over_mean += best.distance / (sum / n as f64);
+                    }
+                    brute = Some(best);
+                }
+                let Some(oracle) = brute else {
+                    continue;
+                };
+                let dismissed = best.distance > oracle.distance * (1.0 + 1e-9) + 1e-9;
+                results.queries.push(QueryRow {
+                    length,
+                    query: q,
+                    mode: mode.name(),
+                    exact: r.exact,
+                    threads,
+                    answer: best.motion,
+                    distance: best.distance,
+                    brute_answer: oracle.motion,
+                    brute_distance: oracle.distance,
+                    dismissed,
+                    p2: r.stats.pruning_power,
+                    bound_pruned: (r.stats.pruned_by_order + r.stats.pruned_by_bound) as f64
+                        / r.stats.motions.max(1) as f64,
+                    full_dtw: r.stats.full_dtw,
+                    elapsed_ms: r.stats.elapsed_ms,
+                });
+            }
+            progress.step(&format!("length {length}: query {q}"));
+        }
+        results.tightness.push(TightnessRow {
+            length,
+            band,
+            keogh: keogh_ratio / pairs.max(1) as f64,
+            time_levels: levels_ratio / pairs.max(1) as f64,
+            nearest_over_mean: nearest_over_mean / chosen.len().max(1) as f64,
+        });
+        for mode in MODES {
+            let rows: Vec<&QueryRow> = results
+                .queries
+                .iter()
+                .filter(|r| r.length == length && r.mode == mode.name())
+                .collect();
+            let n = rows.len().max(1) as f64;
+            let mut times: Vec<f64> = rows.iter().map(|r| r.elapsed_ms).collect();
+            results.modes.push(ModeRow {
+                length,
+                mode: mode.name(),
+                exact: mode.is_exact(),
+                threads: rows.first().map_or(config.threads, |r| r.threads),
+                queries: rows.len(),
+                p2_mean: rows.iter().map(|r| r.p2).sum::<f64>() / n,
+                bound_pruned_mean: rows.iter().map(|r| r.bound_pruned).sum::<f64>() / n,
+                full_dtw_mean: rows.iter().map(|r| r.full_dtw as f64).sum::<f64>() / n,
+                time_mean_ms: times.iter().sum::<f64>() / n,
+                time_median_ms: median(&mut times),
+                dismissals: rows.iter().filter(|r| r.dismissed).count(),
+            });
+        }
+    }
+    Ok(results)
+}

@@ -1,0 +1,340 @@
+//! Files of the experiment: CSV tables, SVG figures and a markdown report with the paper's
+//! numbers beside ours.
+
+use super::chart::{Axes, Scale, Series, line_chart};
+use super::experiment::{ExperimentConfig, ExperimentResults, MODES};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The machine the numbers come from: CPU model and cores.
+pub fn machine_line() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{model}, {cores} cores available")
+}
+
+/// Writes rows as CSV with a header from the first row's serde field names.
+pub fn csv<T: serde::Serialize>(rows: &[T]) -> String {
+    let mut out = String::new();
+    let values: Vec<serde_json::Value> = rows
+        .iter()
+        .filter_map(|r| serde_json::to_value(r).ok())
+        .collect();
+    let Some(serde_json::Value::Object(first)) = values.first() else {
+        return out;
+    };
+    let keys: Vec<String> = first.keys().cloned().collect();
+    out.push_str(&keys.join(","));
+    out.push('\n');
+    for v in &values {
+        let fields: Vec<String> = keys
+            .iter()
+            .map(|k| match &v[k] {
+                serde_json::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            })
+            .collect();
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+fn write(dir: &Path, name: &str, text: &str, written: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    let path = dir.join(name);
+    std::fs::write(&path, text)?;
+    written.push(path);
+    Ok(())
+}
+
+/// The paper's numbers (§6.2): pruning power of LB_Keogh_Lowe and mean query times.
+const PAPER_P2: [(usize, &str); 2] = [(32, "67%"), (1024, "92%")];
+const PAPER_TIMES: [(usize, &str, &str); 2] =
+    [(256, "2.99 s", "4.84 s"), (1024, "20.92 s", "64.96 s")];
+
+/// Writes every file of the experiment into `dir`; returns their paths.
+pub fn write_experiment(
+    results: &ExperimentResults,
+    config: &ExperimentConfig,
+    dir: &Path,
+    elapsed_secs: f64,
+) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    write(dir, "p1.csv", &csv(&results.p1), &mut written)?;
+    write(dir, "queries.csv", &csv(&results.queries), &mut written)?;
+    write(dir, "modes.csv", &csv(&results.modes), &mut written)?;
+    write(dir, "tightness.csv", &csv(&results.tightness), &mut written)?;
+    let chart_err = |e: String| std::io::Error::other(e);
+    // Figure 13 a/b/c: P1 against length, one line per sigma.
+    for (file, title, pick) in [
+        (
+            "fig13a_p1_curves.svg",
+            "Fig. 13a: P1 of the curves (Lowe)",
+            0usize,
+        ),
+        (
+            "fig13b_p1_upper.svg",
+            "Fig. 13b: P1 of the upper envelopes (modified Lowe)",
+            1,
+        ),
+        (
+            "fig13c_p1_lower.svg",
+            "Fig. 13c: P1 of the lower envelopes (modified Lowe)",
+            2,
+        ),
+    ] {
+        let series: Vec<Series> = config
+            .sigmas
+            .iter()
+            .map(|&sigma| Series {
+                name: format!("sigma {sigma}°"),
+                points: results
+                    .p1
+                    .iter()
+                    .filter(|r| r.sigma == sigma)
+                    .map(|r| {
+                        let v = [r.curve_pct, r.upper_pct, r.lower_pct][pick];
+                        (r.length as f64, v)
+                    })
+                    .collect(),
+                dashed: false,
+            })
+            .collect();
+        let svg = line_chart(
+            &Axes {
+                title,
+                x_label: "length m",
+                y_label: "P1, % of points kept",
+                x_scale: Scale::Log2,
+                y_scale: Scale::Linear,
+                y_range: Some((0.0, 100.0)),
+            },
+            &series,
+        )
+        .map_err(chart_err)?;
+        write(dir, file, &svg, &mut written)?;
+    }
+    let mode_series = |value: &dyn Fn(&super::experiment::ModeRow) -> f64, skip_none: bool| {
+        MODES
+            .iter()
+            .filter(|m| !(skip_none && **m == crate::search::BoundMode::None))
+            .map(|m| Series {
+                name: if m.is_exact() {
+                    m.name().to_string()
+                } else {
+                    format!("{} (approximate, 1 thread)", m.name())
+                },
+                points: results
+                    .modes
+                    .iter()
+                    .filter(|r| r.mode == m.name())
+                    .map(|r| (r.length as f64, value(r)))
+                    .collect(),
+                dashed: !m.is_exact(),
+            })
+            .collect::<Vec<_>>()
+    };
+    let svg = line_chart(
+        &Axes {
+            title: "Fig. 14: P2 (motions needing no full cDTW) against length, 1-NN",
+            x_label: "length m",
+            y_label: "P2, %",
+            x_scale: Scale::Log2,
+            y_scale: Scale::Linear,
+            y_range: Some((0.0, 100.0)),
+        },
+        &mode_series(&|r| 100.0 * r.p2_mean, true),
+    )
+    .map_err(chart_err)?;
+    write(dir, "fig14_p2.svg", &svg, &mut written)?;
+    let svg = line_chart(
+        &Axes {
+            title: "Fig. 15: mean 1-NN query time against length",
+            x_label: "length m",
+            y_label: "ms per query (log)",
+            x_scale: Scale::Log2,
+            y_scale: Scale::Log10,
+            y_range: None,
+        },
+        &mode_series(&|r| r.time_mean_ms.max(1e-3), false),
+    )
+    .map_err(chart_err)?;
+    write(dir, "fig15_time.svg", &svg, &mut written)?;
+    write(
+        dir,
+        "report.md",
+        &report(results, config, elapsed_secs),
+        &mut written,
+    )?;
+    Ok(written)
+}
+
+fn mode_row<'a>(
+    results: &'a ExperimentResults,
+    length: usize,
+    mode: &str,
+) -> Option<&'a super::experiment::ModeRow> {
+    results
+        .modes
+        .iter()
+        .find(|r| r.length == length && r.mode == mode)
+}
+
+/// The markdown report.
+pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_secs: f64) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# mocurve experiment (SPEC §9, paper §6)\n");
+    let _ = writeln!(
+        md,
+        "Machine: {}. Release build; parallel scans on {} threads, the paper's sequential scan \
+         (`lowe-paper`) on 1. Whole run: {elapsed_secs:.0} s.\n",
+        machine_line(),
+        config.threads
+    );
+    let _ = writeln!(
+        md,
+        "## Sets\n\n{} motions per length, from {} clips, seed {}, epsilon {}, paper cost \
+         (|dp| + |dt|), sigma_e = 5°, sigma_c = 10°, {} queries per length, each left out of its own \
+         search. Motion i starts with clip perm[i mod n] (perm a seeded permutation of the clips) \
+         and appends clips drawn at random until it holds at least m original frames; motions past \
+         the n-th hold at least two clips. Each curve is the concatenation of its clips' curves, \
+         resampled linearly to m (the paper: short sequences by scaling, long ones by \
+         concatenating). Clips per motion:\n",
+        config.motions, results.clips, config.seed, config.epsilon, config.queries
+    );
+    let _ = writeln!(md, "| length | clips per motion |\n|---:|---:|");
+    for (length, per) in &results.clips_per_motion {
+        let _ = writeln!(md, "| {length} | {per:.2} |");
+    }
+    let _ = writeln!(
+        md,
+        "\n## Figure 13: P1 (points kept by simplification, %)\n\n\
+         ![13a](fig13a_p1_curves.svg) ![13b](fig13b_p1_upper.svg) ![13c](fig13c_p1_lower.svg)\n\n\
+         The paper gives these only as plots (its fig. 13): P1 falls as the length grows, and \
+         for the envelopes the thresholds differ little.\n"
+    );
+    let _ = write!(
+        md,
+        "| length | sigma | curves | upper | lower |\n|---:|---:|---:|---:|---:|\n"
+    );
+    for r in &results.p1 {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.1} | {:.1} | {:.1} |",
+            r.length, r.sigma, r.curve_pct, r.upper_pct, r.lower_pct
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n## Figure 14: P2 (motions needing no full cDTW, %), 1-NN\n\n![14](fig14_p2.svg)\n"
+    );
+    let mut header = String::from("| length | paper (LB_Keogh_Lowe) |");
+    let mut rule = String::from("|---:|---:|");
+    for m in MODES.iter().skip(1) {
+        let _ = write!(header, " {} |", m.name());
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(md, "{header}\n{rule}");
+    for &length in &config.lengths {
+        let paper = PAPER_P2
+            .iter()
+            .find(|(l, _)| *l == length)
+            .map_or("", |(_, v)| v);
+        let _ = write!(md, "| {length} | {paper} |");
+        for m in MODES.iter().skip(1) {
+            let v = mode_row(results, length, m.name()).map_or(f64::NAN, |r| 100.0 * r.p2_mean);
+            let _ = write!(md, " {v:.1} |");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(
+        md,
+        "\nP2 counts a candidate whose cDTW was abandoned early as pruned (the paper's definition: \
+         it did not need a full cDTW). Pruned by a bound alone, before any cDTW (%):\n"
+    );
+    let _ = writeln!(md, "{header}\n{rule}");
+    for &length in &config.lengths {
+        let _ = write!(md, "| {length} | |");
+        for m in MODES.iter().skip(1) {
+            let v = mode_row(results, length, m.name())
+                .map_or(f64::NAN, |r| 100.0 * r.bound_pruned_mean);
+            let _ = write!(md, " {v:.1} |");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(
+        md,
+        "\n## Figure 15: mean 1-NN query time (ms)\n\n![15](fig15_time.svg)\n"
+    );
+    let mut header = String::from("| length | paper: with / without bound |");
+    let mut rule = String::from("|---:|---:|");
+    for m in MODES {
+        let _ = write!(header, " {} |", m.name());
+        rule.push_str("---:|");
+    }
+    let _ = writeln!(md, "{header}\n{rule}");
+    for &length in &config.lengths {
+        let paper = PAPER_TIMES
+            .iter()
+            .find(|(l, _, _)| *l == length)
+            .map_or(String::new(), |(_, a, b)| format!("{a} / {b}"));
+        let _ = write!(md, "| {length} | {paper} |");
+        for m in MODES {
+            let v = mode_row(results, length, m.name()).map_or(f64::NAN, |r| r.time_mean_ms);
+            let _ = write!(md, " {v:.2} |");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(
+        md,
+        "\nMedians are in modes.csv (`time_median_ms`). `none` is brute force (four candidates \
+         per pass of the cDTW kernel); `cascade` the project's best exact mode.\n"
+    );
+    let _ = writeln!(
+        md,
+        "## False dismissals (1-NN answer worse than brute force's)\n\n| length | queries | {} |\n|---:|---:|{}",
+        MODES
+            .iter()
+            .skip(1)
+            .map(|m| m.name())
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---:|".repeat(MODES.len() - 1)
+    );
+    for &length in &config.lengths {
+        let n = mode_row(results, length, "none").map_or(0, |r| r.queries);
+        let _ = write!(md, "| {length} | {n} |");
+        for m in MODES.iter().skip(1) {
+            let v = mode_row(results, length, m.name()).map_or(0, |r| r.dismissals);
+            let _ = write!(md, " {v} |");
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(
+        md,
+        "\n## Tightness: mean LB / cDTW over every (query, candidate) pair\n\n\
+         | length | band r | LB_Keogh | time-aware (levelled) | nearest / mean distance |\n|---:|---:|---:|---:|---:|"
+    );
+    for t in &results.tightness {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.3} | {:.3} |",
+            t.length, t.band, t.keogh, t.time_levels, t.nearest_over_mean
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nA bound prunes a candidate only when it reaches the nearest distance; with \
+         nearest / mean near 1 and LB / cDTW well below it, few candidates can be pruned."
+    );
+    md
+}

@@ -1,0 +1,246 @@
+//! `mocurve experiment` and `mocurve evaluate`: complete, self-consistent outputs; exact modes
+//! agree with brute force; the heading curves tell walks to the left and right apart.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A CSV file as header -> column values.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<HashMap<String, String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn num(row: &HashMap<String, String>, key: &str) -> f64 {
+    row[key].parse().unwrap()
+}
+
+#[test]
+fn a_small_experiment_writes_complete_consistent_files() {
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let out = tempfile::tempdir().unwrap();
+    let dir = mocap.join("bandai1");
+    let (code, stdout, stderr) = common::mocurve(&[
+        "experiment",
+        dir.to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+        "--motions",
+        "40",
+        "--queries",
+        "6",
+        "--lengths",
+        "32,64",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    for name in [
+        "p1.csv",
+        "queries.csv",
+        "modes.csv",
+        "tightness.csv",
+        "fig13a_p1_curves.svg",
+        "fig13b_p1_upper.svg",
+        "fig13c_p1_lower.svg",
+        "fig14_p2.svg",
+        "fig15_time.svg",
+        "report.md",
+    ] {
+        let path = out.path().join(name);
+        assert!(stdout.contains(name), "{name} not reported");
+        let text = std::fs::read_to_string(&path).unwrap();
+        if name.ends_with(".svg") {
+            assert!(
+                text.starts_with("<svg") && text.contains("polyline"),
+                "{name}"
+            );
+        }
+    }
+    let (_, p1) = read_csv(&out.path().join("p1.csv"));
+    assert_eq!(p1.len(), 2 * 6, "two lengths, six sigmas");
+    for r in &p1 {
+        for k in ["curve_pct", "upper_pct", "lower_pct"] {
+            let v = num(r, k);
+            assert!(v > 0.0 && v <= 100.0, "{k} = {v}");
+        }
+    }
+    // A larger sigma keeps fewer points.
+    for length in ["32", "64"] {
+        let kept: Vec<f64> = p1
+            .iter()
+            .filter(|r| r["length"] == length)
+            .map(|r| num(r, "curve_pct"))
+            .collect();
+        assert!(kept.windows(2).all(|w| w[1] <= w[0]), "{kept:?}");
+    }
+    let (_, queries) = read_csv(&out.path().join("queries.csv"));
+    assert_eq!(queries.len(), 2 * 6 * 6, "lengths x queries x modes");
+    for r in &queries {
+        let p2 = num(r, "p2");
+        assert!((0.0..=1.0).contains(&p2), "P2 {p2}");
+        let (d, brute) = (num(r, "distance"), num(r, "brute_distance"));
+        assert!(
+            d >= brute * (1.0 - 1e-9),
+            "no answer beats brute force: {r:?}"
+        );
+        if r["exact"] == "true" {
+            assert!(
+                (d - brute).abs() <= 1e-9 * brute.max(1.0),
+                "exact mode differs: {r:?}"
+            );
+            assert_eq!(r["dismissed"], "false");
+        }
+        assert_eq!(r["dismissed"] == "true", d > brute * (1.0 + 1e-9) + 1e-9);
+    }
+    let (_, modes) = read_csv(&out.path().join("modes.csv"));
+    assert_eq!(modes.len(), 2 * 6);
+    for m in &modes {
+        let rows: Vec<_> = queries
+            .iter()
+            .filter(|q| q["length"] == m["length"] && q["mode"] == m["mode"])
+            .collect();
+        assert_eq!(num(m, "queries") as usize, rows.len());
+        let dismissed = rows.iter().filter(|q| q["dismissed"] == "true").count();
+        assert_eq!(num(m, "dismissals") as usize, dismissed);
+        let mean = rows.iter().map(|q| num(q, "p2")).sum::<f64>() / rows.len() as f64;
+        assert!((num(m, "p2_mean") - mean).abs() < 1e-9);
+        if m["mode"] == "none" {
+            assert_eq!(num(m, "p2_mean"), 0.0, "brute force computes everything");
+        }
+    }
+    let (_, tight) = read_csv(&out.path().join("tightness.csv"));
+    assert_eq!(tight.len(), 2);
+    for t in &tight {
+        let (k, lv) = (num(t, "keogh"), num(t, "time_levels"));
+        assert!(
+            k > 0.0 && k <= lv && lv <= 1.0,
+            "LB_Keogh {k} <= levelled {lv} <= 1"
+        );
+    }
+    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    assert!(report.contains("67%") && report.contains("Machine:"));
+}
+
+#[test]
+fn evaluate_scores_the_demo_library() {
+    let out = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    let (code, stdout, stderr) = common::mocurve(&[
+        "evaluate",
+        demo.to_str().unwrap(),
+        "--json",
+        "--k",
+        "1,3",
+        "--length",
+        "64",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let scores: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let scores = scores.as_array().unwrap();
+    assert_eq!(scores.len(), 6);
+    for s in scores {
+        let acc = s["one_nn_accuracy"].as_f64().unwrap();
+        assert_eq!(
+            s["precision"][0][1].as_f64().unwrap(),
+            acc,
+            "P@1 is 1-NN accuracy"
+        );
+        let map = s["mean_average_precision"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&map));
+        let total: u64 = s["confusion"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|c| c.as_u64().unwrap()))
+            .sum();
+        assert_eq!(total, 35);
+        let name = s["method"].as_str().unwrap().replace('+', "_");
+        assert!(out.path().join(format!("confusion_{name}.svg")).is_file());
+    }
+    let paper = scores.iter().find(|s| s["method"] == "cdtw-paper").unwrap();
+    assert!(
+        paper["one_nn_accuracy"].as_f64().unwrap() >= 0.85,
+        "{paper}"
+    );
+    // Another label column: the style of each take.
+    let (code, stdout, stderr) = common::mocurve(&[
+        "evaluate",
+        demo.to_str().unwrap(),
+        "--json",
+        "--label-column",
+        "style",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let scores: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(scores[0]["labels"].as_array().unwrap().len(), 5);
+    let (code, _, stderr) =
+        common::mocurve(&["evaluate", demo.to_str().unwrap(), "--label-column", "mood"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("labels.csv:1: no column \"mood\""),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn heading_curves_tell_walks_to_the_left_and_right_apart() {
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let dir = mocap.join("bandai1");
+    let (code, stdout, stderr) = common::mocurve(&["evaluate", dir.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let scores: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let get = |name: &str| {
+        scores
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["method"] == name)
+            .unwrap()
+            .clone()
+    };
+    let swaps = |s: &serde_json::Value| {
+        let labels: Vec<&str> = s["labels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l.as_str().unwrap())
+            .collect();
+        let at = |l: &str| labels.iter().position(|x| *x == l).unwrap();
+        let (l, r) = (at("walk-left"), at("walk-right"));
+        s["confusion"][l][r].as_u64().unwrap() + s["confusion"][r][l].as_u64().unwrap()
+    };
+    let (paper, heading) = (get("cdtw-paper"), get("cdtw-paper+heading"));
+    eprintln!(
+        "walk-left <-> walk-right 1-NN swaps: paper {} heading {}; 1-NN accuracy {} -> {}",
+        swaps(&paper),
+        swaps(&heading),
+        paper["one_nn_accuracy"],
+        heading["one_nn_accuracy"]
+    );
+    assert!(swaps(&paper) >= 8, "the ten curves confuse them");
+    assert!(
+        swaps(&heading) * 3 <= swaps(&paper),
+        "heading sees the direction"
+    );
+    assert!(heading["one_nn_accuracy"].as_f64() > paper["one_nn_accuracy"].as_f64());
+}
