@@ -149,6 +149,10 @@ enum Command {
         /// Keep the query's own file among the results.
         #[arg(long)]
         include_self: bool,
+        /// Add four heading curves (travel direction, turn rate, facing) to the ten bone
+        /// angles, so walks to the left and right differ (beyond the paper).
+        #[arg(long)]
+        heading: bool,
         #[arg(long)]
         json: bool,
         #[command(flatten)]
@@ -311,6 +315,7 @@ fn main() -> ExitCode {
             cost,
             threads,
             include_self,
+            heading,
             json,
             load,
         } => {
@@ -360,6 +365,7 @@ fn main() -> ExitCode {
                 cost,
                 threads,
                 include_self,
+                heading,
             };
             match cli::query::run(&args, &options) {
                 Ok((report, code)) => {

@@ -244,3 +244,39 @@ fn heading_curves_tell_walks_to_the_left_and_right_apart() {
     );
     assert!(heading["one_nn_accuracy"].as_f64() > paper["one_nn_accuracy"].as_f64());
 }
+
+#[test]
+fn query_with_heading_puts_the_same_direction_first() {
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let dir = mocap.join("bandai1");
+    let query = dir.join("dataset-1_walk-left_normal_001.bvh");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "query",
+            "--library",
+            dir.to_str().unwrap(),
+            "--query",
+            query.to_str().unwrap(),
+            "-k",
+            "3",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let (code, stdout, stderr) = common::mocurve(&args);
+        assert_eq!(code, 0, "{stderr}");
+        serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
+    };
+    let plain = run(&[]);
+    let heading = run(&["--heading"]);
+    assert_eq!(plain["params"]["heading"], false);
+    assert_eq!(heading["params"]["heading"], true);
+    assert_eq!(
+        plain["matches"][0]["label"], "walk-right",
+        "the ten curves miss the side"
+    );
+    for m in heading["matches"].as_array().unwrap() {
+        assert_eq!(m["label"], "walk-left", "{m}");
+    }
+}

@@ -387,3 +387,29 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     );
     assert_eq!(json["stats"]["exact"], true);
 }
+
+#[test]
+fn the_heading_option_adds_four_curves_and_reruns_the_query() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "walk_fast_001.bvh");
+    assert_eq!(
+        harness.state().library.as_ref().unwrap().curves[0].curve_count(),
+        10
+    );
+    harness
+        .get_by_role_and_label(Role::CheckBox, "heading curves (beyond the paper)")
+        .click();
+    settle(&mut harness);
+    let state = harness.state();
+    assert!(state.settings.heading);
+    let library = state.library.as_ref().unwrap();
+    assert!(library.curves.iter().all(|c| c.curve_count() == 14));
+    let results = state.results.as_ref().unwrap();
+    assert!(
+        results.settings.heading,
+        "the query re-ran with the heading curves"
+    );
+    for name in mocurve::curve::heading::HEADING_NAMES {
+        harness.get_by_role_and_label(Role::CheckBox, name);
+    }
+}

@@ -16,6 +16,7 @@ pub mod params_panel;
 pub mod skeleton_view;
 
 use crate::curve::BoneAngleCurves;
+use crate::curve::heading::with_heading;
 use crate::motion::{Clip, Library, LoadFailure};
 use crate::search::index::P1;
 use crate::search::{ScanResult, SearchIndex};
@@ -39,9 +40,30 @@ pub struct Loaded {
     pub failures: Vec<LoadFailure>,
     /// The distinct labels, sorted.
     pub labels: Vec<String>,
+    /// Whether `curves` hold the heading curves after the ten bone angles.
+    pub heading: bool,
 }
 
 impl Loaded {
+    /// The curves the search sees: the bone angles, with the heading curves if asked.
+    fn set_heading(&mut self, heading: bool) {
+        if heading != self.heading {
+            let curves = self
+                .clips
+                .iter()
+                .map(|c| {
+                    if heading {
+                        with_heading(c)
+                    } else {
+                        c.curves.clone()
+                    }
+                })
+                .collect();
+            self.curves = Arc::new(curves);
+            self.heading = heading;
+        }
+    }
+
     fn new(source: Source, library: Library) -> Self {
         let mut labels: Vec<String> = library
             .clips
@@ -57,6 +79,7 @@ impl Loaded {
             curves: Arc::new(curves),
             failures: library.failures,
             labels,
+            heading: false,
         }
     }
 }
@@ -214,7 +237,8 @@ impl Explorer {
             Source::Path(p) => Some(p.clone()),
             Source::Demo => None,
         };
-        let loaded = Loaded::new(source, library);
+        let mut loaded = Loaded::new(source, library);
+        loaded.set_heading(self.settings.heading);
         self.status = format!(
             "Loaded {} motions from {}{}",
             loaded.clips.len(),
@@ -483,6 +507,12 @@ impl Explorer {
                             .show(ui, |ui| {
                                 if params_panel::show(ui, &mut self.settings) {
                                     self.changed_at = Some(now);
+                                    if let Some(library) = &mut self.library
+                                        && library.heading != self.settings.heading
+                                    {
+                                        library.set_heading(self.settings.heading);
+                                        self.index = None;
+                                    }
                                 }
                                 ui.checkbox(&mut self.include_self, "include the query itself");
                             });

@@ -75,7 +75,9 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         return;
     };
     let clips = std::sync::Arc::clone(&library.clips);
+    let all_curves = std::sync::Arc::clone(&library.curves);
     let clip = &clips[index];
+    let curves = &all_curves[index];
     let frames = clip.motion.frame_count();
     app.player.frame = app.player.frame.min(frames.saturating_sub(1));
     ui.horizontal(|ui| {
@@ -100,7 +102,7 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         );
         ui.vertical(|ui| {
             ui.label("Curves");
-            let names = clip.curves.names().to_vec();
+            let names = curves.names().to_vec();
             app.visible_curves.resize(names.len(), true);
             egui::Grid::new("curve toggles")
                 .num_columns(2)
@@ -139,11 +141,10 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         });
     });
     transport(ui, &mut app.player, frames);
-    curves_plot(ui, app, clip);
+    curves_plot(ui, app, curves);
 }
 
-fn curves_plot(ui: &mut Ui, app: &mut Explorer, clip: &crate::motion::Clip) {
-    let curves = &clip.curves;
+fn curves_plot(ui: &mut Ui, app: &mut Explorer, curves: &crate::curve::BoneAngleCurves) {
     let n = curves.len();
     let params = app.settings.params;
     let to_frame = |i: usize, m: usize| -> f64 {

@@ -17,6 +17,8 @@ pub struct Settings {
     pub range: bool,
     pub bound: BoundMode,
     pub cost: CostMode,
+    /// Add the heading curves (beyond the paper) to the ten bone angles.
+    pub heading: bool,
     /// The last library opened from disk (None: the demo).
     pub last_path: Option<PathBuf>,
 }
@@ -30,6 +32,7 @@ impl Default for Settings {
             range: false,
             bound: BoundMode::Cascade,
             cost: CostMode::Paper,
+            heading: false,
             last_path: None,
         }
     }
@@ -62,6 +65,7 @@ impl Settings {
             && self.range == other.range
             && self.bound == other.bound
             && self.cost == other.cost
+            && self.heading == other.heading
     }
 }
 
@@ -155,6 +159,11 @@ pub fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
                 ui.selectable_value(&mut settings.cost, cost, label);
             }
         });
+    ui.checkbox(&mut settings.heading, "heading curves (beyond the paper)")
+        .on_hover_text(
+            "Adds travel direction, turn rate and facing to the ten bone angles, \
+             so walks to the left and to the right differ",
+        );
     if ui.button("Reset parameters").clicked() {
         let last = settings.last_path.take();
         *settings = Settings {

@@ -28,7 +28,7 @@ impl Default for Camera {
 
 /// The colour of curve `k` of the default ten (shared by plots and the skeleton).
 pub fn curve_color(k: usize) -> Color32 {
-    const COLORS: [Color32; 10] = [
+    const COLORS: [Color32; 14] = [
         Color32::from_rgb(230, 85, 13),
         Color32::from_rgb(49, 130, 189),
         Color32::from_rgb(49, 163, 84),
@@ -39,6 +39,10 @@ pub fn curve_color(k: usize) -> Color32 {
         Color32::from_rgb(116, 196, 118),
         Color32::from_rgb(158, 154, 200),
         Color32::from_rgb(255, 127, 127),
+        Color32::from_rgb(140, 140, 140),
+        Color32::from_rgb(188, 189, 34),
+        Color32::from_rgb(23, 190, 207),
+        Color32::from_rgb(227, 119, 194),
     ];
     COLORS[k % COLORS.len()]
 }

@@ -1,6 +1,7 @@
 //! `mocurve query`: the nearest motions to a query clip (or a frame range of one).
 
 use super::{EXIT_OK, EXIT_SOME_FAILED, UsageError};
+use crate::curve::heading::with_heading;
 use crate::motion::{Library, LoadOptions, load_clip};
 use crate::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError,
@@ -24,6 +25,8 @@ pub struct QueryArgs {
     pub cost: CostMode,
     pub threads: usize,
     pub include_self: bool,
+    /// Add the heading curves (`curve::heading`) to the ten bone angles.
+    pub heading: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -54,6 +57,7 @@ pub struct ParamsInfo {
     pub cost: &'static str,
     pub threads: usize,
     pub include_self: bool,
+    pub heading: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -120,9 +124,16 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
             library.failures.len()
         )));
     }
-    let curves: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();
+    let features = |clip: &crate::motion::Clip| {
+        if args.heading {
+            with_heading(clip)
+        } else {
+            clip.curves.clone()
+        }
+    };
+    let curves: Vec<_> = library.clips.iter().map(features).collect();
     let index = SearchIndex::build(&curves, args.params).map_err(|e| UsageError(e.to_string()))?;
-    let query = MotionFeatures::new(&query_clip.curves.slice(start..end), &args.params);
+    let query = MotionFeatures::new(&features(&query_clip).slice(start..end), &args.params);
     let exclude = if args.include_self {
         Vec::new()
     } else {
@@ -187,6 +198,7 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
             cost: args.cost.name(),
             threads: args.threads,
             include_self: args.include_self,
+            heading: args.heading,
         },
         matches,
         stats: StatsInfo {
