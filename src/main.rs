@@ -85,6 +85,40 @@ enum Command {
         #[command(flatten)]
         load: LoadArgs,
     },
+    /// Write the curves a scan sees (each clip resampled to M) as NumPy .npy (with a
+    /// .files.txt of file and curve names) or CSV, for other tools.
+    ExportCurves {
+        /// Folder of clips (searched recursively).
+        dir: PathBuf,
+        #[arg(long, default_value_t = 128)]
+        length: usize,
+        /// Output file: .npy, else CSV.
+        #[arg(long)]
+        out: PathBuf,
+        /// Add the heading curves.
+        #[arg(long)]
+        heading: bool,
+        #[command(flatten)]
+        load: LoadArgs,
+    },
+    /// Leave-one-out exact 1-NN of the first N motions of an exported .npy, timed per query
+    /// (JSON): the mocurve side of bench/peers.
+    Knn {
+        /// A .npy written by export-curves.
+        curves: PathBuf,
+        #[arg(long, default_value_t = 50)]
+        queries: usize,
+        #[arg(long, default_value_t = 0.2)]
+        epsilon: f64,
+        /// paper | abs | squared
+        #[arg(long, default_value = "squared")]
+        cost: String,
+        /// none | kim | keogh | lowe | lowe-paper | cascade
+        #[arg(long, default_value = "cascade")]
+        bound: String,
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
     /// Write the procedural demo library (walk, run, jump, wave, kick, squat, bow) as BVH files
     /// with a labels.csv.
     Synth {
@@ -273,6 +307,56 @@ fn main() -> ExitCode {
                     }
                     ExitCode::SUCCESS
                 }
+                Err(error) => usage(error),
+            }
+        }
+        Command::ExportCurves {
+            dir,
+            length,
+            out,
+            heading,
+            load,
+        } => {
+            let options = match load.options() {
+                Ok(options) => options,
+                Err(error) => return usage(error),
+            };
+            let written = cli::curves_io::CurveSet::from_folder(&dir, length, heading, &options)
+                .and_then(|set| cli::curves_io::write(&set, &out));
+            match written {
+                Ok(files) => {
+                    for f in files {
+                        println!("{}", f.display());
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(error) => usage(error),
+            }
+        }
+        Command::Knn {
+            curves,
+            queries,
+            epsilon,
+            cost,
+            bound,
+            threads,
+        } => {
+            let Some(cost) = CostMode::from_name(&cost) else {
+                return usage(format!("--cost {cost}: expected paper, abs or squared"));
+            };
+            let Some(bound) = BoundMode::from_name(&bound) else {
+                return usage(format!(
+                    "--bound {bound}: expected none, kim, keogh, lowe, lowe-paper or cascade"
+                ));
+            };
+            let report = cli::curves_io::read_npy(&curves)
+                .and_then(|set| cli::curves_io::knn(&set, queries, epsilon, cost, bound, threads));
+            match report.map(|r| serde_json::to_string_pretty(&r)) {
+                Ok(Ok(text)) => {
+                    println!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Ok(Err(error)) => usage(error),
                 Err(error) => usage(error),
             }
         }

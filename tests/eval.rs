@@ -280,3 +280,66 @@ fn query_with_heading_puts_the_same_direction_first() {
         assert_eq!(m["label"], "walk-left", "{m}");
     }
 }
+
+#[test]
+fn exported_curves_are_the_scanned_curves_and_knn_matches_brute_force() {
+    let out = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    let npy = out.path().join("curves.npy");
+    let (code, _, stderr) = common::mocurve(&[
+        "export-curves",
+        demo.to_str().unwrap(),
+        "--length",
+        "48",
+        "--out",
+        npy.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let set = mocurve::cli::curves_io::read_npy(&npy).unwrap();
+    let library = mocurve::demo::library();
+    assert_eq!(set.motions(), library.clips.len());
+    assert_eq!(set.length, 48);
+    for (i, clip) in library.clips.iter().enumerate() {
+        assert_eq!(set.files[i], clip.file_name());
+        assert_eq!(set.motion(i).unwrap(), clip.curves.resampled(48));
+    }
+    let csv = out.path().join("curves.csv");
+    let (code, _, _) = common::mocurve(&[
+        "export-curves",
+        demo.to_str().unwrap(),
+        "--length",
+        "48",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 1 + 35 * 10);
+    assert_eq!(text.lines().next().unwrap().split(',').count(), 2 + 48);
+    let knn = |bound: &str| {
+        let (code, stdout, stderr) = common::mocurve(&[
+            "knn",
+            npy.to_str().unwrap(),
+            "--queries",
+            "8",
+            "--bound",
+            bound,
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
+    };
+    let (cascade, brute) = (knn("cascade"), knn("none"));
+    assert_eq!(cascade["answers"].as_array().unwrap().len(), 8);
+    for (a, b) in cascade["answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(brute["answers"].as_array().unwrap())
+    {
+        let (da, db) = (
+            a["distance"].as_f64().unwrap(),
+            b["distance"].as_f64().unwrap(),
+        );
+        assert!((da - db).abs() <= 1e-9 * db.max(1.0), "{a} vs {b}");
+    }
+}

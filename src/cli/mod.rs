@@ -1,5 +1,6 @@
 //! The command line's commands; `main.rs` only parses arguments and calls these.
 
+pub mod curves_io;
 pub mod evaluate;
 pub mod experiment;
 pub mod inspect;

@@ -40,6 +40,13 @@ impl CostMode {
             CostMode::Squared => "squared",
         }
     }
+
+    /// Reads a cost mode by its name (`paper`, `abs`, `squared`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [CostMode::Paper, CostMode::Abs, CostMode::Squared]
+            .into_iter()
+            .find(|c| c.name() == name)
+    }
 }
 
 /// Which lower bound orders and prunes the scan.

@@ -1,0 +1,297 @@
+//! `mocurve export-curves` and `mocurve knn`: the very curves a scan sees, written as NumPy
+//! `.npy` (shape motions x curves x m, little-endian f64, with the file names in a sidecar
+//! `.files.txt`) or CSV, and read back for leave-one-out 1-NN timing against peers.
+
+use super::UsageError;
+use crate::curve::BoneAngleCurves;
+use crate::curve::heading::with_heading;
+use crate::motion::{Library, LoadOptions};
+use crate::search::{
+    BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,
+};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// Curves of many motions at one length, with their file names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveSet {
+    pub files: Vec<String>,
+    pub names: Vec<String>,
+    pub length: usize,
+    /// Motion-major, then curve, then sample.
+    pub values: Vec<f64>,
+}
+
+impl CurveSet {
+    /// The clips of `dir` resampled to `length`.
+    pub fn from_folder(
+        dir: &Path,
+        length: usize,
+        heading: bool,
+        options: &LoadOptions,
+    ) -> Result<Self, UsageError> {
+        if length < 2 {
+            return Err(UsageError("--length must be at least 2".into()));
+        }
+        let library = Library::load(dir, options, &|_| {});
+        for failure in &library.failures {
+            eprintln!("mocurve: skipped {}", failure.error);
+        }
+        let first = library
+            .clips
+            .first()
+            .ok_or_else(|| UsageError(format!("{}: no motion loaded", dir.display())))?;
+        let curves_of = |c: &crate::motion::Clip| {
+            if heading {
+                with_heading(c)
+            } else {
+                c.curves.clone()
+            }
+        };
+        let names = curves_of(first).names().to_vec();
+        let mut set = Self {
+            files: Vec::new(),
+            names,
+            length,
+            values: Vec::new(),
+        };
+        for clip in &library.clips {
+            let curves = curves_of(clip).resampled(length);
+            set.files.push(clip.file_name());
+            for k in 0..curves.curve_count() {
+                set.values.extend_from_slice(curves.curve(k));
+            }
+        }
+        Ok(set)
+    }
+
+    pub fn motions(&self) -> usize {
+        self.files.len()
+    }
+
+    /// Motion `i` as curves.
+    pub fn motion(&self, i: usize) -> Option<BoneAngleCurves> {
+        let k = self.names.len();
+        let per = k * self.length;
+        let slice = self.values.get(i * per..(i + 1) * per)?;
+        let curves: Vec<Vec<f64>> = slice.chunks(self.length).map(<[f64]>::to_vec).collect();
+        BoneAngleCurves::from_curves(self.names.clone(), &curves)
+    }
+
+    /// The `.npy` bytes (format 1.0).
+    pub fn to_npy(&self) -> Vec<u8> {
+        let mut header = format!(
+            "{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}, {}), }}",
+            self.motions(),
+            self.names.len(),
+            self.length
+        );
+        // Magic (6) + version (2) + length (2) + header, padded with spaces to 64, then \n.
+        let total = 10 + header.len() + 1;
+        header.push_str(&" ".repeat((64 - total % 64) % 64));
+        header.push('\n');
+        let mut out = Vec::with_capacity(10 + header.len() + 8 * self.values.len());
+        out.extend_from_slice(b"\x93NUMPY\x01\x00");
+        out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+        out.extend_from_slice(header.as_bytes());
+        for v in &self.values {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out
+    }
+
+    /// Reads `.npy` bytes written by [`Self::to_npy`] (files and names come separately).
+    pub fn from_npy(bytes: &[u8], files: Vec<String>, names: Vec<String>) -> Result<Self, String> {
+        if bytes.len() < 10 || &bytes[..8] != b"\x93NUMPY\x01\x00" {
+            return Err("not a version 1.0 .npy file".into());
+        }
+        let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        let header = bytes
+            .get(10..10 + len)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .ok_or("truncated .npy header")?;
+        if !header.contains("'<f8'") || header.contains("'fortran_order': True") {
+            return Err("expected little-endian f64 in C order".into());
+        }
+        let shape: Vec<usize> = header
+            .split_once("'shape': (")
+            .and_then(|(_, rest)| rest.split_once(')'))
+            .map(|(dims, _)| {
+                dims.split(',')
+                    .filter_map(|d| d.trim().parse().ok())
+                    .collect()
+            })
+            .ok_or("no shape in the .npy header")?;
+        let [n, k, m] = shape[..] else {
+            return Err(format!("expected a 3-d array, got shape {shape:?}"));
+        };
+        let data = &bytes[10 + len..];
+        let count = n
+            .checked_mul(k)
+            .and_then(|x| x.checked_mul(m))
+            .ok_or("shape overflows")?;
+        if data.len() != count.saturating_mul(8) || files.len() != n || names.len() != k {
+            return Err(format!(
+                "shape ({n}, {k}, {m}) does not match {} bytes, {} files, {} curve names",
+                data.len(),
+                files.len(),
+                names.len()
+            ));
+        }
+        let values = data
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+            .collect();
+        Ok(Self {
+            files,
+            names,
+            length: m,
+            values,
+        })
+    }
+
+    /// CSV: one row per motion and curve: file, curve, then the m values.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("file,curve");
+        for i in 0..self.length {
+            let _ = write!(out, ",v{i}");
+        }
+        out.push('\n');
+        let k = self.names.len();
+        for (i, file) in self.files.iter().enumerate() {
+            for (c, name) in self.names.iter().enumerate() {
+                let start = (i * k + c) * self.length;
+                let _ = write!(out, "{file},{name}");
+                for v in &self.values[start..start + self.length] {
+                    let _ = write!(out, ",{v}");
+                }
+                out.push('\n');
+            }
+        }
+        out
+    }
+}
+
+/// The sidecar of an `.npy` file: file names, then a blank line, then curve names.
+fn sidecar(path: &Path) -> PathBuf {
+    path.with_extension("files.txt")
+}
+
+/// Writes `set` to `out` (`.npy` plus sidecar, or CSV); returns the files written.
+pub fn write(set: &CurveSet, out: &Path) -> Result<Vec<PathBuf>, UsageError> {
+    let fail = |e: std::io::Error| UsageError(format!("{}: {e}", out.display()));
+    if out.extension().is_some_and(|e| e == "npy") {
+        std::fs::write(out, set.to_npy()).map_err(fail)?;
+        let side = sidecar(out);
+        let text = format!("{}\n\n{}\n", set.files.join("\n"), set.names.join("\n"));
+        std::fs::write(&side, text).map_err(fail)?;
+        Ok(vec![out.to_path_buf(), side])
+    } else {
+        std::fs::write(out, set.to_csv()).map_err(fail)?;
+        Ok(vec![out.to_path_buf()])
+    }
+}
+
+/// Reads an `.npy` written by [`write`], with its sidecar.
+pub fn read_npy(path: &Path) -> Result<CurveSet, UsageError> {
+    let fail = |e: String| UsageError(format!("{}: {e}", path.display()));
+    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+    let side = std::fs::read_to_string(sidecar(path)).map_err(|e| fail(e.to_string()))?;
+    let (files, names) = side
+        .split_once("\n\n")
+        .ok_or_else(|| fail("sidecar without its blank line".into()))?;
+    let lines = |t: &str| {
+        t.lines()
+            .map(String::from)
+            .filter(|l| !l.is_empty())
+            .collect()
+    };
+    CurveSet::from_npy(&bytes, lines(files), lines(names)).map_err(fail)
+}
+
+/// One leave-one-out 1-NN answer.
+#[derive(Debug, Serialize)]
+pub struct KnnAnswer {
+    pub query: usize,
+    pub nearest: usize,
+    pub distance: f64,
+    pub seconds: f64,
+}
+
+/// The timing of `knn`.
+#[derive(Debug, Serialize)]
+pub struct KnnReport {
+    pub motions: usize,
+    pub length: usize,
+    pub band: usize,
+    pub cost: &'static str,
+    pub bound: &'static str,
+    pub threads: usize,
+    pub index_seconds: f64,
+    pub seconds_per_query_median: f64,
+    pub seconds_per_query_mean: f64,
+    pub answers: Vec<KnnAnswer>,
+}
+
+/// Leave-one-out 1-NN of the first `queries` motions of `set` under `bound`.
+pub fn knn(
+    set: &CurveSet,
+    queries: usize,
+    epsilon: f64,
+    cost: CostMode,
+    bound: BoundMode,
+    threads: usize,
+) -> Result<KnnReport, UsageError> {
+    let curves: Vec<BoneAngleCurves> = (0..set.motions()).filter_map(|i| set.motion(i)).collect();
+    let params = IndexParams {
+        length: set.length,
+        epsilon,
+        ..IndexParams::default()
+    };
+    let started = Instant::now();
+    let index = SearchIndex::build(&curves, params).map_err(|e| UsageError(e.to_string()))?;
+    let index_seconds = started.elapsed().as_secs_f64();
+    let cancel = AtomicBool::new(false);
+    let mut answers = Vec::new();
+    for q in 0..queries.min(set.motions()) {
+        let options = ScanOptions {
+            kind: QueryKind::Nearest(1),
+            bound,
+            cost,
+            threads,
+            exclude: vec![q],
+            ..ScanOptions::default()
+        };
+        let t = Instant::now();
+        let r = scan(&index, &index.motions[q], &options, &cancel, &NoSink)
+            .map_err(|e| UsageError(e.to_string()))?;
+        let seconds = t.elapsed().as_secs_f64();
+        if let Some(best) = r.matches.first() {
+            answers.push(KnnAnswer {
+                query: q,
+                nearest: best.motion,
+                distance: best.distance,
+                seconds,
+            });
+        }
+    }
+    let mut times: Vec<f64> = answers.iter().map(|a| a.seconds).collect();
+    times.sort_by(f64::total_cmp);
+    let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
+    let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
+    Ok(KnnReport {
+        motions: set.motions(),
+        length: set.length,
+        band: params.band(),
+        cost: cost.name(),
+        bound: bound.name(),
+        threads,
+        index_seconds,
+        seconds_per_query_median: median,
+        seconds_per_query_mean: mean,
+        answers,
+    })
+}
