@@ -160,7 +160,7 @@ pub fn heat_map(title: &str, labels: &[String], counts: &[Vec<usize>]) -> Result
     }
     let cell = (560 / n).clamp(8, 48) as i32;
     let left = 150;
-    let top = 150;
+    let top = 80;
     let size = (left + cell * n as i32 + 20, top + cell * n as i32 + 20);
     let mut svg = String::new();
     {
@@ -171,18 +171,24 @@ pub fn heat_map(title: &str, labels: &[String], counts: &[Vec<usize>]) -> Result
             .map_err(draw_err)?;
         let max = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
         let font = ("sans-serif", (cell as f64 * 0.45).clamp(7.0, 13.0));
+        // Rows: "n label" (true label); columns: n (the 1-NN's label).
         for (i, label) in labels.iter().enumerate() {
             let at = top + i as i32 * cell + cell / 3;
-            root.draw(&Text::new(label.clone(), (8, at), font))
+            root.draw(&Text::new(format!("{:>2} {label}", i + 1), (8, at), font))
                 .map_err(draw_err)?;
-            let style = TextStyle::from(font).transform(FontTransform::Rotate270);
             root.draw(&Text::new(
-                label.clone(),
-                (left + i as i32 * cell + cell / 4, top - 6),
-                style,
+                format!("{}", i + 1),
+                (left + i as i32 * cell + cell / 3, top - 18),
+                font,
             ))
             .map_err(draw_err)?;
         }
+        root.draw(&Text::new(
+            "rows: true label; columns: label of the nearest motion".to_string(),
+            (left, top - 40),
+            ("sans-serif", 12),
+        ))
+        .map_err(draw_err)?;
         for (i, row) in counts.iter().enumerate() {
             for (j, &c) in row.iter().enumerate() {
                 let v = c as f64 / max;

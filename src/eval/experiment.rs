@@ -5,7 +5,7 @@
 
 use crate::curve::BoneAngleCurves;
 use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
-use crate::search::bounds::{TimeLevels, lb_keogh};
+use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_paper};
 use crate::search::dataset::{SplitMix64, build_set};
 use crate::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex,
@@ -105,6 +105,8 @@ pub struct TightnessRow {
     pub band: usize,
     pub keogh: f64,
     pub time_levels: f64,
+    /// The paper's LB_Keogh_Lowe (not a guaranteed bound: it can exceed cDTW).
+    pub lowe_paper: f64,
     /// Mean nearest-neighbour distance over the mean distance: how far the nearest stands out.
     pub nearest_over_mean: f64,
 }
@@ -208,6 +210,7 @@ pub fn run(
             .collect();
         let band = params.band();
         let (mut keogh_ratio, mut levels_ratio, mut pairs) = (0.0, 0.0, 0usize);
+        let mut lowe_ratio = 0.0;
         let mut nearest_over_mean = 0.0;
         let mut scratch = Vec::new();
         for &q in &chosen {
@@ -244,15 +247,16 @@ pub fn run(
                             continue;
                         };
                         let candidate = &index.motions[c];
-                        let mut k = 0.0;
-                        let mut t = 0.0;
+                        let (mut k, mut t, mut l) = (0.0, 0.0, 0.0);
                         for ((qc, cc), lv) in
                             query.curves.iter().zip(&candidate.curves).zip(&levels)
                         {
                             k += lb_keogh(&qc.envelope, &cc.values, CostMode::Paper, f64::INFINITY);
                             t += lv.bound(&cc.values, CostMode::Paper, &mut scratch);
+                            l += lb_keogh_lowe_paper(&cc.lowe, &qc.lowe);
                         }
                         keogh_ratio += k / d;
+                        lowe_ratio += l / d;
                         levels_ratio += t / d;
                         pairs += 1;
                         sum += d;
@@ -292,6 +296,7 @@ pub fn run(
             band,
             keogh: keogh_ratio / pairs.max(1) as f64,
             time_levels: levels_ratio / pairs.max(1) as f64,
+            lowe_paper: lowe_ratio / pairs.max(1) as f64,
             nearest_over_mean: nearest_over_mean / chosen.len().max(1) as f64,
         });
         for mode in MODES {

@@ -322,13 +322,43 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
     let _ = writeln!(
         md,
         "\n## Tightness: mean LB / cDTW over every (query, candidate) pair\n\n\
-         | length | band r | LB_Keogh | time-aware (levelled) | nearest / mean distance |\n|---:|---:|---:|---:|---:|"
+         | length | band r | LB_Keogh | LB_Keogh_Lowe (paper) | time-aware (levelled) | nearest / mean distance |\n|---:|---:|---:|---:|---:|---:|"
     );
     for t in &results.tightness {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {:.3} |",
-            t.length, t.band, t.keogh, t.time_levels, t.nearest_over_mean
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            t.length, t.band, t.keogh, t.lowe_paper, t.time_levels, t.nearest_over_mean
+        );
+    }
+    if let (Some(first), Some(last)) = (results.tightness.first(), results.tightness.last())
+        && let Some(paper) = mode_row(results, last.length, "lowe-paper")
+        && paper.p2_mean < 0.92
+    {
+        let _ = writeln!(
+            md,
+            "\nWhy the paper's bound prunes less here than the paper's 92% at 1024: at length {} \
+             its P2 is {:.1}%. LB_Keogh_Lowe is an area measured against LB_Keogh's envelope, and \
+             LB_Keogh ignores the paper cost's time term w_t |i - j|, which grows with the band \
+             (r = {} at {}): LB_Keogh / cDTW falls from {:.2} at length {} to {:.2}, and LB_Keogh_Lowe \
+             / cDTW from {:.2} to {:.2}, while the nearest motion stands out less from the rest \
+             (nearest / mean distance {:.2} -> {:.2}). A bound must reach the nearest distance to \
+             prune; at {:.2} of cDTW against a nearest at {:.2} of the mean it almost never does. \
+             The time-aware bound, which counts the time term, stays at {:.2} of cDTW.",
+            last.length,
+            100.0 * paper.p2_mean,
+            last.band,
+            last.length,
+            first.keogh,
+            first.length,
+            last.keogh,
+            first.lowe_paper,
+            last.lowe_paper,
+            first.nearest_over_mean,
+            last.nearest_over_mean,
+            last.lowe_paper,
+            last.nearest_over_mean,
+            last.time_levels
         );
     }
     let _ = writeln!(
