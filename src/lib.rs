@@ -5,6 +5,7 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod cache;
 pub mod cli;
 pub mod curve;
 pub mod demo;

@@ -187,6 +187,12 @@ enum Command {
         /// angles, so walks to the left and right differ (beyond the paper).
         #[arg(long)]
         heading: bool,
+        /// Folder of the feature index (default: XDG_CACHE_HOME/mocurve or ~/.cache/mocurve).
+        #[arg(long, value_name = "DIR")]
+        cache_dir: Option<PathBuf>,
+        /// Load every file afresh; neither read nor write the feature index.
+        #[arg(long, conflicts_with = "cache_dir")]
+        no_cache: bool,
         #[arg(long)]
         json: bool,
         #[command(flatten)]
@@ -400,6 +406,8 @@ fn main() -> ExitCode {
             threads,
             include_self,
             heading,
+            cache_dir,
+            no_cache,
             json,
             load,
         } => {
@@ -450,6 +458,11 @@ fn main() -> ExitCode {
                 threads,
                 include_self,
                 heading,
+                cache_dir: if no_cache {
+                    None
+                } else {
+                    cache_dir.or_else(mocurve::cache::FeatureCache::default_dir)
+                },
             };
             match cli::query::run(&args, &options) {
                 Ok((report, code)) => {

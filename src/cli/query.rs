@@ -1,6 +1,7 @@
 //! `mocurve query`: the nearest motions to a query clip (or a frame range of one).
 
 use super::{EXIT_OK, EXIT_SOME_FAILED, UsageError};
+use crate::cache::{CacheError, FeatureCache};
 use crate::curve::heading::with_heading;
 use crate::motion::{Library, LoadOptions, load_clip};
 use crate::search::{
@@ -27,6 +28,8 @@ pub struct QueryArgs {
     pub include_self: bool,
     /// Add the heading curves (`curve::heading`) to the ten bone angles.
     pub heading: bool,
+    /// Where the feature index lives (None: no index, load every file).
+    pub cache_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Serialize)]
@@ -79,6 +82,15 @@ pub struct StatsInfo {
     pub elapsed_ms: f64,
     pub exact: bool,
     pub failed_files: Vec<String>,
+    /// What the feature index did: null without one.
+    pub index: Option<IndexInfo>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct IndexInfo {
+    pub reused: usize,
+    pub parsed: usize,
+    pub rebuilt: Option<String>,
 }
 
 /// Parses `A..B` (end exclusive).
@@ -115,33 +127,76 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
             SearchError::QueryRange { start, end, frames }.to_string(),
         ));
     }
-    let library = Library::load(&args.library, options, &|_| {});
-    if library.clips.is_empty() {
+    // The library: through the feature index when there is a cache (not with --heading, whose
+    // curves need the motions), else loaded afresh.
+    let cached = match (&args.cache_dir, args.heading) {
+        (Some(dir), false) => Some(
+            FeatureCache::new(dir)
+                .open(&args.library, options, args.params)
+                .map_err(|e| UsageError(e.to_string()))?,
+        ),
+        _ => None,
+    };
+    let index_info = cached.as_ref().map(|c| IndexInfo {
+        reused: c.report.reused,
+        parsed: c.report.parsed,
+        rebuilt: c.report.rebuilt.as_ref().map(ToString::to_string),
+    });
+    let (files, labels, failures, index) = match cached {
+        Some(c) => {
+            if let Some(reason) = &c.report.rebuilt
+                && *reason != CacheError::Missing
+            {
+                eprintln!("mocurve: feature index rebuilt: {reason}");
+            }
+            let files: Vec<PathBuf> = c.entries.iter().map(|e| e.path.clone()).collect();
+            (files, c.labels, c.failures, c.index)
+        }
+        None => {
+            let library = Library::load(&args.library, options, &|_| {});
+            let curves: Vec<_> = library
+                .clips
+                .iter()
+                .map(|clip| {
+                    if args.heading {
+                        with_heading(clip)
+                    } else {
+                        clip.curves.clone()
+                    }
+                })
+                .collect();
+            let index =
+                SearchIndex::build(&curves, args.params).map_err(|e| UsageError(e.to_string()))?;
+            let files = library
+                .clips
+                .iter()
+                .map(|c| c.motion.source.clone())
+                .collect();
+            let labels = library.clips.iter().map(|c| c.label.clone()).collect();
+            (files, labels, library.failures, index)
+        }
+    };
+    if index.is_empty() {
         return Err(UsageError(format!(
             "{}: {} ({} files failed)",
             args.library.display(),
             SearchError::EmptyLibrary,
-            library.failures.len()
+            failures.len()
         )));
     }
-    let features = |clip: &crate::motion::Clip| {
-        if args.heading {
-            with_heading(clip)
-        } else {
-            clip.curves.clone()
-        }
+    let query_curves = if args.heading {
+        with_heading(&query_clip)
+    } else {
+        query_clip.curves.clone()
     };
-    let curves: Vec<_> = library.clips.iter().map(features).collect();
-    let index = SearchIndex::build(&curves, args.params).map_err(|e| UsageError(e.to_string()))?;
-    let query = MotionFeatures::new(&features(&query_clip).slice(start..end), &args.params);
+    let query = MotionFeatures::new(&query_curves.slice(start..end), &args.params);
     let exclude = if args.include_self {
         Vec::new()
     } else {
-        library
-            .clips
+        files
             .iter()
             .enumerate()
-            .filter(|(_, c)| same_file(&c.motion.source, &args.query))
+            .filter(|(_, f)| same_file(f, &args.query))
             .map(|(i, _)| i)
             .collect()
     };
@@ -167,11 +222,10 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
         .iter()
         .enumerate()
         .filter_map(|(rank, m)| {
-            let clip = library.clips.get(m.motion)?;
             Some(MatchInfo {
                 rank: rank + 1,
-                file: clip.motion.source.display().to_string(),
-                label: clip.label.clone(),
+                file: files.get(m.motion)?.display().to_string(),
+                label: labels.get(m.motion).cloned().flatten(),
                 distance: m.distance,
                 lower_bound: m.lower_bound,
             })
@@ -209,10 +263,11 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
             pruning_power: result.stats.pruning_power,
             elapsed_ms: result.stats.elapsed_ms,
             exact: result.exact,
-            failed_files: library.failures.iter().map(|f| f.to_string()).collect(),
+            failed_files: failures.iter().map(|f| f.to_string()).collect(),
+            index: index_info,
         },
     };
-    let code = if library.failures.is_empty() {
+    let code = if failures.is_empty() {
         EXIT_OK
     } else {
         EXIT_SOME_FAILED

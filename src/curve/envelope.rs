@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 
 /// The upper and lower envelope of a curve for one radius. U_i >= p_i >= L_i.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Envelope {
     pub radius: usize,
     pub upper: Vec<f64>,

@@ -4,7 +4,7 @@
 //! subset of the sample times. Each area runs in O(n1 + n2) by merging the two vertex lists.
 
 /// A polyline: vertex times (increasing) and values.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Polyline {
     pub t: Vec<f64>,
     pub p: Vec<f64>,

@@ -4,7 +4,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 /// Why a motion file could not be turned into a motion.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize, serde::Deserialize)]
 pub enum LoadErrorKind {
     #[error("cannot read: {0}")]
     Io(String),
@@ -72,7 +72,7 @@ pub enum LoadErrorKind {
 }
 
 /// A load error: what went wrong, in which file, at which line (1-based).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LoadError {
     pub path: PathBuf,
     pub line: Option<usize>,

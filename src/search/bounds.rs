@@ -127,7 +127,7 @@ pub fn lb_time_aware(q: &[f64], v: &[f64], r: usize, cost: CostMode, abandon_abo
 }
 
 /// The simplified form of a curve or envelope that LB_Keogh_Lowe works on.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct LoweShape {
     /// Lowe-simplified curve (sigma_c) and its largest vertical error e.
     pub curve: Polyline,

@@ -11,7 +11,7 @@ use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
 use rayon::prelude::*;
 
 /// One curve of one motion, ready to search.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct CurveFeatures {
     pub values: Vec<f64>,
     pub envelope: Envelope,
@@ -61,7 +61,7 @@ impl CurveFeatures {
 }
 
 /// All curves of one motion.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct MotionFeatures {
     pub curves: Vec<CurveFeatures>,
 }

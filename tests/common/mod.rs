@@ -58,6 +58,11 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
 pub fn mocurve(args: &[&str]) -> (i32, String, String) {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_mocurve"))
         .args(args)
+        // The feature index of `query` goes under target/, not into the user's cache.
+        .env(
+            "XDG_CACHE_HOME",
+            std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cache"),
+        )
         .output()
         .unwrap();
     (
