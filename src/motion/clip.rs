@@ -151,6 +151,32 @@ pub(crate) fn has_extension(path: &Path, ext: &str) -> bool {
         .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
 }
 
+/// Parses an ASF skeleton and an AMC motion held in memory, as if they came from `asf_path` and
+/// `amc_path` (for tools and fuzzing; files go through [`load_motion`]).
+pub fn parse_acclaim_text(
+    asf_path: &Path,
+    asf_text: &str,
+    amc_path: &Path,
+    amc_text: &str,
+    fps: f64,
+) -> Result<Motion, LoadError> {
+    let asf = acclaim::parse_asf(asf_text).map_err(|e| e.in_file(asf_path))?;
+    let rig = asf.rig().map_err(|e| e.in_file(asf_path))?;
+    let values = rig.parse_amc(amc_text).map_err(|e| e.in_file(amc_path))?;
+    let fps = if fps.is_finite() && fps > 0.0 {
+        fps
+    } else {
+        120.0
+    };
+    Ok(Motion::new(
+        amc_path.to_path_buf(),
+        MotionFormat::AsfAmc,
+        rig.skeleton,
+        1.0 / fps,
+        values,
+    ))
+}
+
 /// Reads an ASF/AMC pair.
 fn load_acclaim(amc_path: &Path, options: &LoadOptions) -> Result<Motion, LoadError> {
     let asf_path = match &options.skeleton {
@@ -167,23 +193,9 @@ fn load_acclaim(amc_path: &Path, options: &LoadOptions) -> Result<Motion, LoadEr
     };
     let asf_bytes = read_file(&asf_path)?;
     let asf_text = as_text(&asf_bytes).map_err(|e| e.in_file(&asf_path))?;
-    let asf = acclaim::parse_asf(asf_text).map_err(|e| e.in_file(&asf_path))?;
-    let rig = asf.rig().map_err(|e| e.in_file(&asf_path))?;
     let amc_bytes = read_file(amc_path)?;
     let amc_text = as_text(&amc_bytes).map_err(|e| e.in_file(amc_path))?;
-    let values = rig.parse_amc(amc_text).map_err(|e| e.in_file(amc_path))?;
-    let fps = if options.amc_fps.is_finite() && options.amc_fps > 0.0 {
-        options.amc_fps
-    } else {
-        120.0
-    };
-    Ok(Motion::new(
-        amc_path.to_path_buf(),
-        MotionFormat::AsfAmc,
-        rig.skeleton,
-        1.0 / fps,
-        values,
-    ))
+    parse_acclaim_text(&asf_path, asf_text, amc_path, amc_text, options.amc_fps)
 }
 
 /// Reads a motion file (`.bvh`, or `.amc` with its `.asf`).

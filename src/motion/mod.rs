@@ -13,7 +13,9 @@ pub mod synth;
 mod synth_pose;
 mod text;
 
-pub use clip::{Clip, LoadOptions, UpAxis, load_clip, load_motion, parse_bvh_text};
+pub use clip::{
+    Clip, LoadOptions, UpAxis, load_clip, load_motion, parse_acclaim_text, parse_bvh_text,
+};
 pub use error::{LoadError, LoadErrorKind};
 pub use kinematics::{JointPositions, forward_kinematics};
 pub use library::{Library, LoadFailure, LoadProgress};
