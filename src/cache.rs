@@ -3,8 +3,8 @@
 //!
 //! One file per library in the user's cache directory (`XDG_CACHE_HOME/mocurve`, else
 //! `~/.cache/mocurve`, or a folder given), never in the data folder. Layout: the magic
-//! `MOCURVEX`, a format version (u32 LE), the payload length (u64 LE), an FNV-1a 64 checksum
-//! of the payload (u64 LE), then the payload in postcard. Entries are keyed by file path, size
+//! `MOCURVEX`, a format version (u32 LE), the payload length (u64 LE), a checksum of the
+//! payload (u64 LE, word-wise FNV-1a), then the payload in postcard. Entries are keyed by file path, size
 //! and modification time; the payload records the load options and index parameters that
 //! shaped it. A missing, corrupt, truncated or older-version file is reported and rebuilt; a
 //! changed or new clip is parsed again, a deleted one dropped. Writes go to a unique temporary
@@ -24,7 +24,7 @@ use std::time::UNIX_EPOCH;
 /// The first bytes of every index file.
 pub const MAGIC: &[u8; 8] = b"MOCURVEX";
 /// The format version; an index of another version is rebuilt.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// One clip as the index keeps it.
@@ -36,7 +36,8 @@ pub struct Entry {
     pub frames: usize,
     pub frame_time_secs: f64,
     pub curves: BoneAngleCurves,
-    /// Features at `Payload::params` (None until built).
+    /// Features at `Payload::params` (None until built; moved into the index when an open
+    /// writes nothing).
     pub features: Option<MotionFeatures>,
 }
 
@@ -111,6 +112,33 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
+/// The payload checksum: FNV-1a's multiply over 8-byte words in four interleaved lanes (a
+/// byte-wise hash costs more than decoding a 10 MB index), the tail bytes and the length
+/// folded in. Any single flipped bit changes it.
+fn checksum(bytes: &[u8]) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut lanes: [u64; 4] = [
+        0xcbf2_9ce4_8422_2325,
+        0x8422_2325_cbf2_9ce4,
+        0x9e37_79b9_7f4a_7c15,
+        0xc2b2_ae3d_27d4_eb4f,
+    ];
+    let mut blocks = bytes.chunks_exact(32);
+    for block in &mut blocks {
+        for (lane, word) in lanes.iter_mut().zip(block.chunks_exact(8)) {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(word);
+            *lane = (*lane ^ u64::from_le_bytes(w))
+                .wrapping_mul(PRIME)
+                .rotate_left(29);
+        }
+    }
+    let tail = fnv1a(blocks.remainder());
+    lanes.iter().fold(tail ^ bytes.len() as u64, |h, &l| {
+        (h ^ l).wrapping_mul(PRIME).rotate_left(31)
+    })
+}
+
 fn stat(path: &Path) -> Option<(u64, u64)> {
     let meta = std::fs::metadata(path).ok()?;
     let modified = meta
@@ -128,7 +156,7 @@ fn encode(payload: &Payload) -> Result<Vec<u8>, String> {
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&(body.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a(&body).to_le_bytes());
+    out.extend_from_slice(&checksum(&body).to_le_bytes());
     out.extend_from_slice(&body);
     Ok(out)
 }
@@ -162,10 +190,14 @@ fn decode(bytes: &[u8]) -> Result<Payload, CacheError> {
         });
     }
     let body = &bytes[HEADER..];
-    if fnv1a(body) != word(20, 8) {
+    if checksum(body) != word(20, 8) {
         return Err(CacheError::Checksum);
     }
     postcard::from_bytes(body).map_err(|e| CacheError::Decode(e.to_string()))
+}
+
+fn changed_any(rebuilt: &Option<CacheError>, parsed: usize, built: usize, dropped: usize) -> bool {
+    rebuilt.is_some() || parsed > 0 || built > 0 || dropped > 0
 }
 
 impl FeatureCache {
@@ -353,15 +385,26 @@ impl FeatureCache {
             .first()
             .map(|e| e.curves.names().to_vec())
             .unwrap_or_default();
+        let motions: Vec<MotionFeatures> = if changed_any(&rebuilt, parsed, features_built, dropped)
+        {
+            // The payload is written below with the features; the index gets a copy.
+            entries
+                .iter()
+                .map(|e| e.features.clone().unwrap_or_default())
+                .collect()
+        } else {
+            // Nothing to write: the features move into the index, the entries keep the curves.
+            entries
+                .iter_mut()
+                .map(|e| e.features.take().unwrap_or_default())
+                .collect()
+        };
         let index = SearchIndex {
             params,
             curve_names,
-            motions: entries
-                .iter()
-                .map(|e| e.features.clone().unwrap_or_default())
-                .collect(),
+            motions,
         };
-        let changed = rebuilt.is_some() || parsed > 0 || features_built > 0 || dropped > 0;
+        let changed = changed_any(&rebuilt, parsed, features_built, dropped);
         let mut written = false;
         if changed {
             let payload = Payload {
