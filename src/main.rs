@@ -220,6 +220,19 @@ impl LoadArgs {
     }
 }
 
+/// Prints the files a command wrote, one per line; a usage error exits 2.
+fn print_files(written: Result<Vec<PathBuf>, cli::UsageError>) -> ExitCode {
+    match written {
+        Ok(files) => {
+            for f in files {
+                println!("{}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(error) => usage(error),
+    }
+}
+
 fn usage(error: impl std::fmt::Display) -> ExitCode {
     eprintln!("mocurve: {error}");
     ExitCode::from(EXIT_USAGE)
@@ -259,15 +272,7 @@ fn main() -> ExitCode {
                 threads,
                 ..Default::default()
             };
-            match cli::experiment::run(&dir, &out, &config, &options, quiet) {
-                Ok(files) => {
-                    for f in files {
-                        println!("{}", f.display());
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(error) => usage(error),
-            }
+            print_files(cli::experiment::run(&dir, &out, &config, &options, quiet))
         }
         Command::Evaluate {
             dir,
@@ -327,17 +332,10 @@ fn main() -> ExitCode {
                 Ok(options) => options,
                 Err(error) => return usage(error),
             };
-            let written = cli::curves_io::CurveSet::from_folder(&dir, length, heading, &options)
-                .and_then(|set| cli::curves_io::write(&set, &out));
-            match written {
-                Ok(files) => {
-                    for f in files {
-                        println!("{}", f.display());
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(error) => usage(error),
-            }
+            print_files(
+                cli::curves_io::CurveSet::from_folder(&dir, length, heading, &options)
+                    .and_then(|set| cli::curves_io::write(&set, &out)),
+            )
         }
         Command::Knn {
             curves,

@@ -4,21 +4,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
+mod common;
+
 use mocurve::cache::{CacheError, FeatureCache, VERSION};
 use mocurve::motion::{Library, LoadOptions};
 use mocurve::search::{IndexParams, SearchIndex};
 use std::path::Path;
-
-fn demo_folder(dir: &Path, names: &[&str]) {
-    for name in names {
-        let text = mocurve::demo::FILES
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap()
-            .1;
-        std::fs::write(dir.join(name), text).unwrap();
-    }
-}
 
 const SOME: [&str; 4] = [
     "walk_normal_001.bvh",
@@ -40,7 +31,7 @@ fn listing(dir: &Path) -> Vec<String> {
 fn a_warm_open_reuses_everything_and_equals_a_fresh_load() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    demo_folder(data.path(), &SOME);
+    common::write_demo_files(data.path(), &SOME);
     let before = listing(data.path());
     let cache = FeatureCache::new(cache_dir.path());
     let params = IndexParams::default();
@@ -86,7 +77,7 @@ fn a_warm_open_reuses_everything_and_equals_a_fresh_load() {
 fn a_damaged_index_is_detected_and_rebuilt() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    demo_folder(data.path(), &SOME);
+    common::write_demo_files(data.path(), &SOME);
     let cache = FeatureCache::new(cache_dir.path());
     let params = IndexParams::default();
     let good = cache
@@ -146,7 +137,7 @@ fn a_damaged_index_is_detected_and_rebuilt() {
 fn changed_new_deleted_and_broken_clips_are_picked_up() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    demo_folder(data.path(), &SOME);
+    common::write_demo_files(data.path(), &SOME);
     std::fs::write(data.path().join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n").unwrap();
     let cache = FeatureCache::new(cache_dir.path());
     let params = IndexParams::default();
@@ -170,7 +161,7 @@ fn changed_new_deleted_and_broken_clips_are_picked_up() {
         .1;
     std::fs::write(data.path().join("run_fast_001.bvh"), wave).unwrap();
     std::fs::remove_file(data.path().join("bow_slow_001.bvh")).unwrap();
-    demo_folder(data.path(), &["squat_noisy_001.bvh"]);
+    common::write_demo_files(data.path(), &["squat_noisy_001.bvh"]);
     let third = cache
         .open(data.path(), &LoadOptions::default(), params)
         .unwrap();
@@ -189,7 +180,7 @@ fn changed_new_deleted_and_broken_clips_are_picked_up() {
 fn two_writers_at_once_never_leave_a_broken_index() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    demo_folder(data.path(), &SOME);
+    common::write_demo_files(data.path(), &SOME);
     let cache = FeatureCache::new(cache_dir.path());
     let file = cache.file_for(data.path());
     std::thread::scope(|s| {
@@ -234,7 +225,7 @@ fn query_answers_the_same_through_the_index() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
     let names: Vec<&str> = mocurve::demo::FILES.iter().map(|(n, _)| *n).collect();
-    demo_folder(data.path(), &names);
+    common::write_demo_files(data.path(), &names);
     std::fs::write(data.path().join("labels.csv"), mocurve::demo::LABELS).unwrap();
     let query = data.path().join("walk_normal_001.bvh");
     let run = |extra: &[&str]| {

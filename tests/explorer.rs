@@ -5,6 +5,8 @@
 #![cfg(feature = "gui")]
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
+mod common;
+
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -232,21 +234,10 @@ fn the_paper_mode_labels_its_results_approximate_and_reruns_by_itself() {
     harness.get_by_label("Approximate (paper mode): LB_Keogh_Lowe may drop true matches.");
 }
 
-fn copy_demo_files(dir: &Path, names: &[&str]) {
-    for name in names {
-        let text = mocurve::demo::FILES
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap()
-            .1;
-        std::fs::write(dir.join(name), text).unwrap();
-    }
-}
-
 #[test]
 fn a_folder_with_a_corrupt_file_lists_its_error_and_loads_the_rest() {
     let dir = tempfile::tempdir().unwrap();
-    copy_demo_files(
+    common::write_demo_files(
         dir.path(),
         &[
             "walk_normal_001.bvh",
@@ -296,7 +287,7 @@ impl egui::DroppedFile for Dropped {
 #[test]
 fn dropping_a_file_on_the_window_opens_it() {
     let dir = tempfile::tempdir().unwrap();
-    copy_demo_files(dir.path(), &["jump_big_001.bvh"]);
+    common::write_demo_files(dir.path(), &["jump_big_001.bvh"]);
     let mut harness = harness(Source::Demo);
     let file = dir.path().join("jump_big_001.bvh");
     harness

@@ -71,3 +71,15 @@ pub fn mocurve(args: &[&str]) -> (i32, String, String) {
         String::from_utf8(out.stderr).unwrap(),
     )
 }
+
+/// Writes the named files of the embedded demo library into `dir`.
+pub fn write_demo_files(dir: &std::path::Path, names: &[&str]) {
+    for name in names {
+        let text = mocurve::demo::FILES
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap()
+            .1;
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+}
