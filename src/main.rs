@@ -220,6 +220,17 @@ impl LoadArgs {
     }
 }
 
+fn parse_cost(name: &str) -> Result<CostMode, String> {
+    CostMode::from_name(name)
+        .ok_or_else(|| format!("--cost {name}: expected paper, abs or squared"))
+}
+
+fn parse_bound(name: &str) -> Result<BoundMode, String> {
+    BoundMode::from_name(name).ok_or_else(|| {
+        format!("--bound {name}: expected none, kim, keogh, lowe, lowe-paper or cascade")
+    })
+}
+
 /// Prints the files a command wrote, one per line; a usage error exits 2.
 fn print_files(written: Result<Vec<PathBuf>, cli::UsageError>) -> ExitCode {
     match written {
@@ -345,13 +356,9 @@ fn main() -> ExitCode {
             bound,
             threads,
         } => {
-            let Some(cost) = CostMode::from_name(&cost) else {
-                return usage(format!("--cost {cost}: expected paper, abs or squared"));
-            };
-            let Some(bound) = BoundMode::from_name(&bound) else {
-                return usage(format!(
-                    "--bound {bound}: expected none, kim, keogh, lowe, lowe-paper or cascade"
-                ));
+            let (cost, bound) = match (parse_cost(&cost), parse_bound(&bound)) {
+                (Ok(cost), Ok(bound)) => (cost, bound),
+                (Err(error), _) | (_, Err(error)) => return usage(error),
             };
             let report = cli::curves_io::read_npy(&curves)
                 .and_then(|set| cli::curves_io::knn(&set, queries, epsilon, cost, bound, threads));
@@ -413,16 +420,9 @@ fn main() -> ExitCode {
                 Ok(options) => options,
                 Err(error) => return usage(error),
             };
-            let Some(bound) = BoundMode::from_name(&bound) else {
-                return usage(format!(
-                    "--bound {bound}: expected none, kim, keogh, lowe, lowe-paper or cascade"
-                ));
-            };
-            let cost = match cost.as_str() {
-                "paper" => CostMode::Paper,
-                "abs" => CostMode::Abs,
-                "squared" => CostMode::Squared,
-                other => return usage(format!("--cost {other}: expected paper, abs or squared")),
+            let (cost, bound) = match (parse_cost(&cost), parse_bound(&bound)) {
+                (Ok(cost), Ok(bound)) => (cost, bound),
+                (Err(error), _) | (_, Err(error)) => return usage(error),
             };
             let frames = match query_frames
                 .as_deref()

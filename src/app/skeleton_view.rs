@@ -3,7 +3,7 @@
 //! grey; the 14-joint model's trunk and ten limb bones are coloured, as the curves are.
 
 use crate::motion::kinematics::pose_frame;
-use crate::motion::{CanonicalJoint, Clip, JointSource};
+use crate::motion::{CanonicalJoint, Clip};
 use egui::{Color32, Pos2, Sense, Stroke, Ui, Vec2};
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -77,13 +77,9 @@ fn pose(clip: &Clip, frame: usize) -> Posed {
         &mut joints,
         &mut rotations,
     );
-    let at = |i: usize| joints.get(i).copied().unwrap_or(DVec3::ZERO);
     let canonical = CanonicalJoint::ALL
         .iter()
-        .map(|&c| match clip.mapping.source(c) {
-            JointSource::Joint(i) => at(i),
-            JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
-        })
+        .map(|&c| clip.mapping.position(c, &joints))
         .collect();
     Posed { joints, canonical }
 }

@@ -2,7 +2,7 @@
 //! central bone root -> chest.
 
 use crate::motion::kinematics::pose_frame;
-use crate::motion::mapping::{CanonicalJoint, JointMapping, JointSource};
+use crate::motion::mapping::{CanonicalJoint, JointMapping};
 use crate::motion::skeleton::Skeleton;
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
@@ -152,17 +152,10 @@ impl BoneAngleCurves {
         let mut out = vec![0.0; k * frames];
         let mut positions: Vec<DVec3> = Vec::new();
         let mut rotations: Vec<DQuat> = Vec::new();
-        let locate = |source: JointSource, positions: &[DVec3]| -> DVec3 {
-            let at = |i: usize| positions.get(i).copied().unwrap_or(DVec3::ZERO);
-            match source {
-                JointSource::Joint(i) => at(i),
-                JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
-            }
-        };
         for (frame, frame_values) in values.chunks_exact(per_frame).enumerate() {
             pose_frame(skeleton, frame_values, &mut positions, &mut rotations);
-            let root = locate(mapping.source(CanonicalJoint::Root), &positions);
-            let chest = locate(mapping.source(CanonicalJoint::Chest), &positions);
+            let root = mapping.position(CanonicalJoint::Root, &positions);
+            let chest = mapping.position(CanonicalJoint::Chest, &positions);
             let central = chest - root;
             if central.length_squared() <= f64::MIN_POSITIVE {
                 return Err(ZeroLengthBone {
@@ -171,8 +164,8 @@ impl BoneAngleCurves {
                 });
             }
             for (index, bone) in bones.bones.iter().enumerate() {
-                let vector = locate(mapping.source(bone.to), &positions)
-                    - locate(mapping.source(bone.from), &positions);
+                let vector =
+                    mapping.position(bone.to, &positions) - mapping.position(bone.from, &positions);
                 if vector.length_squared() <= f64::MIN_POSITIVE {
                     return Err(ZeroLengthBone {
                         bone: bone.name.clone(),

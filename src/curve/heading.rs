@@ -18,19 +18,11 @@
 
 use super::bones::{BoneAngleCurves, angle_between_deg};
 use crate::motion::kinematics::pose_frame;
-use crate::motion::{CanonicalJoint, Clip, JointSource};
+use crate::motion::{CanonicalJoint, Clip};
 use glam::DVec3;
 
 /// The names of the heading curves, in order.
 pub const HEADING_NAMES: [&str; 4] = ["travel_forward", "travel_left", "turn", "facing"];
-
-fn canonical(positions: &[DVec3], source: JointSource) -> DVec3 {
-    let at = |i: usize| positions.get(i).copied().unwrap_or(DVec3::ZERO);
-    match source {
-        JointSource::Joint(i) => at(i),
-        JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
-    }
-}
 
 /// The heading curves of a clip, one value per frame.
 pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
@@ -38,17 +30,16 @@ pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
     let frames = positions.frame_count();
     let up = clip.up_axis.vector().normalize_or(DVec3::Y);
     let flat = |v: DVec3| v - up * v.dot(up);
-    let source = |j| clip.mapping.source(j);
     let mut root = Vec::with_capacity(frames);
     let mut left = Vec::with_capacity(frames);
     let mut trunk = 0.0;
     for f in 0..frames {
         let p = positions.frame(f);
-        let r = canonical(p, source(CanonicalJoint::Root));
-        let chest = canonical(p, source(CanonicalJoint::Chest));
+        let r = clip.mapping.position(CanonicalJoint::Root, p);
+        let chest = clip.mapping.position(CanonicalJoint::Chest, p);
         trunk += (chest - r).length();
-        let hips =
-            canonical(p, source(CanonicalJoint::LHip)) - canonical(p, source(CanonicalJoint::RHip));
+        let hips = clip.mapping.position(CanonicalJoint::LHip, p)
+            - clip.mapping.position(CanonicalJoint::RHip, p);
         left.push(flat(hips).normalize_or(DVec3::X));
         root.push(r);
     }
@@ -77,8 +68,8 @@ pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
     let zeros = vec![0.0; clip.motion.skeleton.values_per_frame];
     pose_frame(&clip.motion.skeleton, &zeros, &mut rest, &mut scratch);
     let rest_left = flat(
-        canonical(&rest, source(CanonicalJoint::LHip))
-            - canonical(&rest, source(CanonicalJoint::RHip)),
+        clip.mapping.position(CanonicalJoint::LHip, &rest)
+            - clip.mapping.position(CanonicalJoint::RHip, &rest),
     )
     .normalize_or(DVec3::X);
     let rest_heading = heading(rest_left);

@@ -7,7 +7,7 @@
 use crate::curve::BoneAngleCurves;
 use crate::curve::heading::with_heading;
 use crate::curve::resample::resample_linear;
-use crate::motion::{CanonicalJoint, Clip, JointSource};
+use crate::motion::{CanonicalJoint, Clip};
 use crate::search::CostMode;
 use crate::search::dtw::{cdtw, dependent_cdtw};
 use crate::search::params::band_radius;
@@ -70,14 +70,6 @@ pub struct Item {
     positions: Vec<Vec<f64>>,
 }
 
-fn canonical(positions: &[glam::DVec3], source: JointSource) -> glam::DVec3 {
-    let at = |i: usize| positions.get(i).copied().unwrap_or(glam::DVec3::ZERO);
-    match source {
-        JointSource::Joint(i) => at(i),
-        JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
-    }
-}
-
 /// Root-relative positions of the 13 other canonical joints, in trunk lengths, per frame.
 fn relative_positions(clip: &Clip) -> Vec<Vec<f64>> {
     let positions = clip.motion.joint_positions();
@@ -86,15 +78,15 @@ fn relative_positions(clip: &Clip) -> Vec<Vec<f64>> {
     let mut trunk = 0.0;
     for f in 0..frames {
         let p = positions.frame(f);
-        let root = canonical(p, clip.mapping.source(CanonicalJoint::Root));
-        trunk += (canonical(p, clip.mapping.source(CanonicalJoint::Chest)) - root).length();
+        let root = clip.mapping.position(CanonicalJoint::Root, p);
+        trunk += (clip.mapping.position(CanonicalJoint::Chest, p) - root).length();
     }
     let trunk = (trunk / frames.max(1) as f64).max(1e-9);
     for f in 0..frames {
         let p = positions.frame(f);
-        let root = canonical(p, clip.mapping.source(CanonicalJoint::Root));
+        let root = clip.mapping.position(CanonicalJoint::Root, p);
         for (j, joint) in CanonicalJoint::ALL.iter().skip(1).enumerate() {
-            let v = (canonical(p, clip.mapping.source(*joint)) - root) / trunk;
+            let v = (clip.mapping.position(*joint, p) - root) / trunk;
             dims[3 * j].push(v.x);
             dims[3 * j + 1].push(v.y);
             dims[3 * j + 2].push(v.z);

@@ -3,7 +3,7 @@
 
 use super::error::{LoadError, LoadErrorKind};
 use super::kinematics::pose_frame;
-use super::mapping::{CanonicalJoint, JointMapping, JointSource, UserMapping, map_joints};
+use super::mapping::{CanonicalJoint, JointMapping, UserMapping, map_joints};
 use super::text::as_text;
 use super::{Motion, MotionFormat, acclaim, bvh};
 use crate::curve::{BoneAngleCurves, BoneSet};
@@ -259,15 +259,9 @@ pub fn up_axis(motion: &Motion, mapping: &JointMapping) -> UpAxis {
         &mut positions,
         &mut rotations,
     );
-    let at = |s: JointSource| {
-        let p = |i: usize| positions.get(i).copied().unwrap_or(DVec3::ZERO);
-        match s {
-            JointSource::Joint(i) => p(i),
-            JointSource::Midpoint(a, b) => (p(a) + p(b)) * 0.5,
-        }
-    };
     UpAxis::from_vector(
-        at(mapping.source(CanonicalJoint::Chest)) - at(mapping.source(CanonicalJoint::Root)),
+        mapping.position(CanonicalJoint::Chest, &positions)
+            - mapping.position(CanonicalJoint::Root, &positions),
     )
 }
 

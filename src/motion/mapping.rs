@@ -114,6 +114,17 @@ pub enum JointSource {
     Midpoint(usize, usize),
 }
 
+impl JointSource {
+    /// Its position among a frame's joint positions (the origin for an index out of range).
+    pub fn position(self, positions: &[glam::DVec3]) -> glam::DVec3 {
+        let at = |i: usize| positions.get(i).copied().unwrap_or(glam::DVec3::ZERO);
+        match self {
+            JointSource::Joint(i) => at(i),
+            JointSource::Midpoint(a, b) => (at(a) + at(b)) * 0.5,
+        }
+    }
+}
+
 /// The 14-joint model on one rig.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct JointMapping {
@@ -124,6 +135,11 @@ pub struct JointMapping {
 }
 
 impl JointMapping {
+    /// Where canonical `joint` is among a frame's joint positions.
+    pub fn position(&self, joint: CanonicalJoint, positions: &[glam::DVec3]) -> glam::DVec3 {
+        self.source(joint).position(positions)
+    }
+
     pub fn source(&self, joint: CanonicalJoint) -> JointSource {
         match joint {
             CanonicalJoint::Root => self.root,
