@@ -19,7 +19,7 @@ use mocurve::search::bounds::{
 };
 use mocurve::search::dtw::cdtw;
 use mocurve::search::index::{COARSE, CurveFeatures};
-use mocurve::search::{CostMode, IndexParams};
+use mocurve::search::{CostMode, IndexParams, MotionFeatures, SearchIndex};
 use std::hint::black_box;
 
 fn pair(length: usize) -> (CurveFeatures, CurveFeatures, IndexParams) {
@@ -66,12 +66,20 @@ fn kernels(c: &mut Criterion) {
                 )
             })
         });
+        let single = SearchIndex::from_motions(
+            params,
+            vec!["curve".into()],
+            vec![MotionFeatures {
+                curves: vec![v.clone()],
+            }],
+        );
+        let pass = single.first_pass();
         group.bench_function(id("lb_keogh_coarse"), |b| {
             b.iter(|| {
                 lb_keogh_coarse(
                     black_box(&q.values),
-                    &v.coarse_upper,
-                    &v.coarse_lower,
+                    &pass.upper[..pass.segments],
+                    &pass.lower[..pass.segments],
                     COARSE,
                     cost,
                 )

@@ -24,7 +24,7 @@ use std::time::UNIX_EPOCH;
 /// The first bytes of every index file.
 pub const MAGIC: &[u8; 8] = b"MOCURVEX";
 /// The format version; an index of another version is rebuilt.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// One clip as the index keeps it.
@@ -290,10 +290,8 @@ impl FeatureCache {
                         file: library.to_path_buf(),
                         error,
                     }],
-                    index: SearchIndex::build(&[], params).unwrap_or(SearchIndex {
-                        params,
-                        curve_names: Vec::new(),
-                        motions: Vec::new(),
+                    index: SearchIndex::build(&[], params).unwrap_or_else(|_| {
+                        SearchIndex::from_motions(params, Vec::new(), Vec::new())
                     }),
                     report: OpenReport {
                         rebuilt,
@@ -399,11 +397,7 @@ impl FeatureCache {
                 .map(|e| e.features.take().unwrap_or_default())
                 .collect()
         };
-        let index = SearchIndex {
-            params,
-            curve_names,
-            motions,
-        };
+        let index = SearchIndex::from_motions(params, curve_names, motions);
         let changed = changed_any(&rebuilt, parsed, features_built, dropped);
         let mut written = false;
         if changed {

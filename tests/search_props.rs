@@ -119,6 +119,24 @@ proptest! {
     }
 
     #[test]
+    fn the_first_pass_table_bounds_stay_below_lb_keogh((a, b) in pair(2..=90), epsilon in 0.0..0.6f64, scale in prop_oneof![Just(1.0), Just(1e-7), Just(1e7)]) {
+        // The coarse envelope is stored as f32, rounded outwards: at any magnitude, LB_Keogh
+        // against it stays at or below LB_Keogh against the exact envelope.
+        let (a, b): (Vec<f64>, Vec<f64>) = (a.iter().map(|x| x * scale + 0.1).collect(), b.iter().map(|x| x * scale).collect());
+        let params = IndexParams { length: a.len(), epsilon, ..IndexParams::default() };
+        let candidate = MotionFeatures { curves: vec![mocurve::search::index::CurveFeatures::new(b.clone(), &params)] };
+        let index = mocurve::search::SearchIndex::from_motions(params, vec!["c".into()], vec![candidate]);
+        let pass = index.first_pass();
+        prop_assert_eq!(pass.ends.as_slice(), &[b[0], b[b.len() - 1]][..]);
+        let env = Envelope::new(&b, params.band());
+        for cost in COSTS {
+            let coarse = mocurve::search::bounds::lb_keogh_coarse(&a, &pass.upper, &pass.lower, mocurve::search::index::COARSE, cost);
+            let keogh = lb_keogh(&env, &a, cost, f64::INFINITY);
+            prop_assert!(coarse <= keogh * (1.0 + 1e-12) + 1e-300, "{coarse} > {keogh}");
+        }
+    }
+
+    #[test]
     fn epsilon_one_is_full_dtw((a, b) in pair(1..=40)) {
         for cost in COSTS {
             let d = cdtw(&a, &b, band_radius(1.0, a.len()), cost, f64::INFINITY);

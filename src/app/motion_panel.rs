@@ -196,9 +196,13 @@ fn curves_plot(ui: &mut Ui, app: &mut Explorer, curves: &crate::curve::BoneAngle
                     FilledArea::new("envelope U/L", &xs, &f.envelope.lower, &f.envelope.upper)
                         .fill_color(color.gamma_multiply(0.18)),
                 );
-                let simplified: PlotPoints = f.kept[0]
+                let simplified: PlotPoints = f
+                    .lowe
+                    .curve
+                    .t
                     .iter()
-                    .map(|&i| [to_frame(i, m), f.values[i]])
+                    .zip(&f.lowe.curve.p)
+                    .map(|(&t, &p)| [to_frame(t as usize, m), p])
                     .collect();
                 plot.add(
                     Line::new("simplified curve", simplified)

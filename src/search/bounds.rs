@@ -231,19 +231,21 @@ impl TimeLevels {
 }
 
 /// LB_Keogh against a coarse envelope (per segment of `width` samples, the max of U and the min
-/// of L): every sample's interval only widens, so this stays below LB_Keogh and cDTW.
+/// of L, stored as f32 rounded outwards): every sample's interval only widens, so this stays
+/// below LB_Keogh and cDTW.
 #[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
 pub fn lb_keogh_coarse(
     v: &[f64],
-    upper: &[f64],
-    lower: &[f64],
+    upper: &[f32],
+    lower: &[f32],
     width: usize,
     cost: CostMode,
 ) -> f64 {
     let squared = cost == CostMode::Squared;
     let mut acc = [0.0f64; 8];
     for ((segment, &hi), &lo) in v.chunks(width.max(1)).zip(upper).zip(lower) {
-        if segment.len() == 8 {
+        let (hi, lo) = (f64::from(hi), f64::from(lo));
+        if segment.len() <= 8 {
             for (a, &x) in acc.iter_mut().zip(segment) {
                 let d = positive(x - hi) + positive(lo - x);
                 *a += if squared { d * d } else { d };

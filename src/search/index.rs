@@ -15,16 +15,11 @@ use rayon::prelude::*;
 pub struct CurveFeatures {
     pub values: Vec<f64>,
     pub envelope: Envelope,
+    /// The simplified curve and envelopes; their vertices' times are the kept sample indices.
     pub lowe: LoweShape,
-    /// Kept sample indices of the simplified curve, upper and lower envelope (for P1 and plots).
-    pub kept: [Vec<usize>; 3],
-    /// The envelope over segments of [`COARSE`] samples: max of U and min of L per segment, a
-    /// wider envelope in an eighth of the memory, for the scan's first, cache-friendly pass.
-    pub coarse_upper: Vec<f64>,
-    pub coarse_lower: Vec<f64>,
 }
 
-/// Samples per segment of the coarse envelope.
+/// Samples per segment of the coarse envelope of [`FirstPass`].
 pub const COARSE: usize = 8;
 
 impl CurveFeatures {
@@ -39,24 +34,39 @@ impl CurveFeatures {
             upper: Polyline::from_indices(&upper.indices, &envelope.upper),
             lower: Polyline::from_indices(&lower.indices, &envelope.lower),
         };
-        let coarse_upper = envelope
-            .upper
-            .chunks(COARSE)
-            .map(|c| c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
-            .collect();
-        let coarse_lower = envelope
-            .lower
-            .chunks(COARSE)
-            .map(|c| c.iter().copied().fold(f64::INFINITY, f64::min))
-            .collect();
         Self {
             values,
             envelope,
             lowe,
-            kept: [curve.indices, upper.indices, lower.indices],
-            coarse_upper,
-            coarse_lower,
         }
+    }
+
+    /// Vertices kept by the simplification of the curve, the upper and the lower envelope.
+    pub fn kept_counts(&self) -> [usize; 3] {
+        [
+            self.lowe.curve.t.len(),
+            self.lowe.upper.t.len(),
+            self.lowe.lower.t.len(),
+        ]
+    }
+}
+
+impl CurveFeatures {
+    /// Bytes of the curve and its two envelopes (what the scale target is measured against).
+    pub fn curve_envelope_bytes(&self) -> usize {
+        8 * (self.values.len() + self.envelope.upper.len() + self.envelope.lower.len())
+    }
+
+    /// Heap bytes held (capacities), every feature included.
+    pub fn heap_bytes(&self) -> usize {
+        let f = |v: &Vec<f64>| 8 * v.capacity();
+        let p = |p: &Polyline| f(&p.t) + f(&p.p);
+        f(&self.values)
+            + f(&self.envelope.upper)
+            + f(&self.envelope.lower)
+            + p(&self.lowe.curve)
+            + p(&self.lowe.upper)
+            + p(&self.lowe.lower)
     }
 }
 
@@ -85,6 +95,16 @@ impl MotionFeatures {
     pub fn curve_count(&self) -> usize {
         self.curves.len()
     }
+
+    /// Heap bytes held, the curves' own vector included.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<CurveFeatures>() * self.curves.capacity()
+            + self
+                .curves
+                .iter()
+                .map(CurveFeatures::heap_bytes)
+                .sum::<usize>()
+    }
 }
 
 /// P1 (SPEC §6): points of the simplified curves / points of the originals, in percent.
@@ -95,15 +115,118 @@ pub struct P1 {
     pub lower: f64,
 }
 
+/// What the scan's first pass reads of every candidate, in one contiguous table, so that the
+/// pass streams through memory instead of visiting each motion's curves: per motion and curve,
+/// the first and last values (LB_Kim) and the envelope over segments of [`COARSE`] samples (the
+/// max of U and the min of L per segment, stored as f32 rounded outwards, so every sample's
+/// interval only widens and LB_Keogh against it stays a lower bound).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FirstPass {
+    pub curves: usize,
+    pub segments: usize,
+    /// [motion][curve][first, last].
+    pub ends: Vec<f64>,
+    /// [motion][curve][segment].
+    pub upper: Vec<f32>,
+    pub lower: Vec<f32>,
+}
+
+/// f32 at or above `x`.
+fn f32_up(x: f64) -> f32 {
+    let y = x as f32;
+    if f64::from(y) < x { y.next_up() } else { y }
+}
+
+/// f32 at or below `x`.
+fn f32_down(x: f64) -> f32 {
+    let y = x as f32;
+    if f64::from(y) > x { y.next_down() } else { y }
+}
+
+impl FirstPass {
+    pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
+        let segments = length.div_ceil(COARSE);
+        let mut pass = Self {
+            curves,
+            segments,
+            ends: Vec::with_capacity(motions.len() * curves * 2),
+            upper: Vec::with_capacity(motions.len() * curves * segments),
+            lower: Vec::with_capacity(motions.len() * curves * segments),
+        };
+        for motion in motions {
+            for k in 0..curves {
+                let Some(c) = motion.curves.get(k) else {
+                    // A motion with fewer curves: bounds of zero (never prunes).
+                    pass.ends.extend([f64::NAN, f64::NAN]);
+                    pass.upper
+                        .extend(std::iter::repeat_n(f32::INFINITY, segments));
+                    pass.lower
+                        .extend(std::iter::repeat_n(f32::NEG_INFINITY, segments));
+                    continue;
+                };
+                pass.ends
+                    .push(c.values.first().copied().unwrap_or(f64::NAN));
+                pass.ends.push(c.values.last().copied().unwrap_or(f64::NAN));
+                for s in 0..segments {
+                    let range = s * COARSE..((s + 1) * COARSE).min(c.envelope.upper.len());
+                    let hi = c.envelope.upper.get(range.clone()).unwrap_or(&[]);
+                    let lo = c.envelope.lower.get(range).unwrap_or(&[]);
+                    pass.upper
+                        .push(f32_up(hi.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
+                    pass.lower
+                        .push(f32_down(lo.iter().copied().fold(f64::INFINITY, f64::min)));
+                }
+            }
+        }
+        pass
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        8 * self.ends.capacity() + 4 * (self.upper.capacity() + self.lower.capacity())
+    }
+}
+
 /// Every motion's features for one set of parameters.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SearchIndex {
     pub params: IndexParams,
     pub curve_names: Vec<String>,
     pub motions: Vec<MotionFeatures>,
+    /// Built on the first scan (see [`SearchIndex::first_pass`]).
+    first_pass: std::sync::OnceLock<FirstPass>,
+}
+
+/// Equal when the motions and parameters are: the first-pass table is derived from them.
+impl PartialEq for SearchIndex {
+    fn eq(&self, other: &Self) -> bool {
+        self.params == other.params
+            && self.curve_names == other.curve_names
+            && self.motions == other.motions
+    }
 }
 
 impl SearchIndex {
+    /// An index of motions whose features are built.
+    pub fn from_motions(
+        params: IndexParams,
+        curve_names: Vec<String>,
+        motions: Vec<MotionFeatures>,
+    ) -> Self {
+        Self {
+            params,
+            curve_names,
+            motions,
+            first_pass: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The first-pass table, built once (a few milliseconds per 10,000 motions).
+    pub fn first_pass(&self) -> &FirstPass {
+        self.first_pass.get_or_init(|| {
+            FirstPass::new(&self.motions, self.curve_names.len(), self.params.length)
+        })
+    }
+
     /// Builds the index in parallel.
     pub fn build(curves: &[BoneAngleCurves], params: IndexParams) -> Result<Self, SearchError> {
         params.validate()?;
@@ -121,11 +244,7 @@ impl SearchIndex {
             .par_iter()
             .map(|c| MotionFeatures::new(c, &params))
             .collect();
-        Ok(Self {
-            params,
-            curve_names,
-            motions,
-        })
+        Ok(Self::from_motions(params, curve_names, motions))
     }
 
     /// The same motions under new parameters; when the length is unchanged the resampled
@@ -150,11 +269,11 @@ impl SearchIndex {
                     .collect(),
             })
             .collect();
-        Ok(Self {
+        Ok(Self::from_motions(
             params,
-            curve_names: self.curve_names.clone(),
+            self.curve_names.clone(),
             motions,
-        })
+        ))
     }
 
     pub fn len(&self) -> usize {
@@ -172,8 +291,8 @@ impl SearchIndex {
         for motion in &self.motions {
             for curve in &motion.curves {
                 total += curve.values.len();
-                for (sum, indices) in kept.iter_mut().zip(&curve.kept) {
-                    *sum += indices.len();
+                for (sum, n) in kept.iter_mut().zip(curve.kept_counts()) {
+                    *sum += n;
                 }
             }
         }

@@ -12,7 +12,7 @@ use super::bounds::{
     TimeLevels, lb_keogh, lb_keogh_coarse, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
 };
 use super::dtw::{LANES, Tails, cdtw, cdtw_lanes, cdtw_sum, dependent_cdtw};
-use super::index::COARSE;
+use super::index::{COARSE, FirstPass};
 use super::index::{MotionFeatures, SearchIndex};
 use super::params::{BoundMode, CostMode, SearchError};
 use serde::Serialize;
@@ -151,6 +151,84 @@ impl Setup<'_> {
         }
     }
 
+    /// Per-curve ordering bounds of candidate `c` from the index's contiguous first-pass table:
+    /// LB_Kim, and for the cascade the larger of it and LB_Keogh against the candidate's coarse
+    /// envelope. (LB_Keogh of the candidate's coarse value range against the query's envelope
+    /// was measured too: a third fewer candidates visited, but slower at 100,000 motions.)
+    /// Returns early, with the bounds so far, once their total prunes against `stop_at`.
+    fn first_pass_bounds(&self, pass: &FirstPass, c: usize, out: &mut [f64], stop_at: f64) {
+        let cost = self.options.cost;
+        let segments = pass.segments;
+        let mut total = 0.0;
+        for (k, slot) in out.iter_mut().enumerate() {
+            let Some(q) = self.query.curves.get(k) else {
+                continue;
+            };
+            let at = c * pass.curves + k;
+            let (Some(&first), Some(&last), Some(&q0), Some(&qn)) = (
+                pass.ends.get(2 * at),
+                pass.ends.get(2 * at + 1),
+                q.values.first(),
+                q.values.last(),
+            ) else {
+                continue;
+            };
+            if first.is_nan() || last.is_nan() {
+                continue;
+            }
+            let mut b = cost.value_cost(q0 - first)
+                + if q.values.len() > 1 {
+                    cost.value_cost(qn - last)
+                } else {
+                    0.0
+                };
+            let span = at * segments..(at + 1) * segments;
+            if self.options.bound == BoundMode::Cascade
+                && let (Some(upper), Some(lower)) =
+                    (pass.upper.get(span.clone()), pass.lower.get(span))
+            {
+                b = b.max(lb_keogh_coarse(&q.values, upper, lower, COARSE, cost));
+            }
+            *slot = b;
+            total += b * self.weights.get(k).copied().unwrap_or(1.0);
+            if self.prunes(total, stop_at) {
+                return;
+            }
+        }
+    }
+
+    /// An upper bound of the k-th best distance from a sample of the candidates, before any
+    /// ordering: the first pass's bounds of every `stride`-th candidate pick the most promising
+    /// few, whose distances (computed in full) bound the k-th best from above. Infinity when
+    /// too few.
+    fn sampled_upper(&self, pass: &FirstPass, candidates: &[usize], k: usize) -> f64 {
+        let curves = self.index.curve_names.len();
+        let stride = (candidates.len() / 1024).max(1);
+        let mut scratch = vec![0.0; curves];
+        let mut sample: Vec<(f64, usize)> = candidates
+            .iter()
+            .step_by(stride)
+            .map(|&c| {
+                scratch.iter_mut().for_each(|x| *x = 0.0);
+                self.first_pass_bounds(pass, c, &mut scratch, f64::INFINITY);
+                let total = scratch.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
+                (total, c)
+            })
+            .collect();
+        sample.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut uppers: Vec<f64> = sample
+            .iter()
+            .take(4 * k)
+            .filter_map(|&(_, c)| self.index.motions.get(c))
+            .map(|m| self.diagonal_cost(m))
+            .collect();
+        uppers.sort_by(f64::total_cmp);
+        // The scan's sums round differently from this one's: leave room.
+        uppers
+            .get(k - 1)
+            .map_or(f64::INFINITY, |u| u * (1.0 + 1e-9) + 1e-9)
+    }
+
     /// Per-curve ordering bounds of one candidate for the mode.
     fn ordering_bounds(&self, candidate: &MotionFeatures, out: &mut [f64]) {
         let cost = self.options.cost;
@@ -169,13 +247,8 @@ impl Setup<'_> {
                 BoundMode::Keogh => lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY)
                     .max(lb_keogh(&c.envelope, &q.values, cost, f64::INFINITY)),
                 BoundMode::Lowe => lowe(),
-                BoundMode::Cascade => lb_kim(&q.values, &c.values, cost).max(lb_keogh_coarse(
-                    &q.values,
-                    &c.coarse_upper,
-                    &c.coarse_lower,
-                    COARSE,
-                    cost,
-                )),
+                // From the first-pass table (see first_pass_bounds).
+                BoundMode::Cascade => lb_kim(&q.values, &c.values, cost),
             };
         }
     }
@@ -187,24 +260,39 @@ impl Setup<'_> {
     fn tighten(&self, candidate: &MotionFeatures, bounds: &mut [f64], threshold: f64) -> bool {
         let cost = self.options.cost;
         let mut total: f64 = bounds.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
-        // LB_Keogh in full, both ways.
-        for (k, bound) in bounds.iter_mut().enumerate() {
-            let (Some(q), Some(c)) = (self.query.curves.get(k), candidate.curves.get(k)) else {
-                continue;
-            };
-            let w = self.weights.get(k).copied().unwrap_or(1.0);
-            let b = lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY).max(lb_keogh(
-                &c.envelope,
-                &q.values,
-                cost,
-                f64::INFINITY,
-            ));
-            if b > *bound {
-                total += w * (b - *bound);
-                *bound = b;
-            }
-            if self.prunes(total, threshold) {
-                return false;
+        // LB_Keogh in full: first with the envelope on the query (it is in cache; only the
+        // candidate's values are read), then on the candidate (its envelopes are read only for
+        // the candidates that survive the first). Curves go in decreasing order of their first
+        // bounds, which tend to rise most, and each stops as soon as it alone settles the total.
+        let mut curves: Vec<usize> = (0..bounds.len()).collect();
+        curves.sort_unstable_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
+        for envelope_on_query in [true, false] {
+            for &k in &curves {
+                let (Some(q), Some(c), Some(bound)) = (
+                    self.query.curves.get(k),
+                    candidate.curves.get(k),
+                    bounds.get_mut(k),
+                ) else {
+                    continue;
+                };
+                let w = self.weights.get(k).copied().unwrap_or(1.0);
+                let enough = if w > 0.0 {
+                    *bound + (threshold - total) / w
+                } else {
+                    f64::INFINITY
+                };
+                let b = if envelope_on_query {
+                    lb_keogh(&q.envelope, &c.values, cost, enough)
+                } else {
+                    lb_keogh(&c.envelope, &q.values, cost, enough)
+                };
+                if b > *bound {
+                    total += w * (b - *bound);
+                    *bound = b;
+                }
+                if self.prunes(total, threshold) {
+                    return false;
+                }
             }
         }
         if cost.time_weight() == 0.0 || self.options.dependent {
@@ -709,6 +797,16 @@ fn ordered_scan(
 ) -> bool {
     let k = setup.index.curve_names.len();
     let motions = &setup.index.motions;
+    let pass = matches!(setup.options.bound, BoundMode::Kim | BoundMode::Cascade)
+        .then(|| setup.index.first_pass());
+    // Candidates whose first-pass bound reaches a known upper bound of the answer need no
+    // more of it, and no place in the order.
+    let stop_at = match (pass, setup.options.kind) {
+        (Some(pass), QueryKind::Nearest(k)) => setup.sampled_upper(pass, candidates, k),
+        (Some(_), QueryKind::Range) => setup.range_threshold,
+        (None, _) => f64::INFINITY,
+    };
+    best.tighten_to(stop_at);
     // Ordering bounds, per candidate and curve, in parallel.
     let mut bounds = vec![0.0; candidates.len() * k];
     {
@@ -726,8 +824,13 @@ fn ordered_scan(
                 let part: Vec<(usize, &mut [f64])> = rows.drain(..take).collect();
                 s.spawn(move || {
                     for (c, out) in part {
-                        if let Some(f) = motions.get(c) {
-                            setup.ordering_bounds(f, out);
+                        match pass {
+                            Some(pass) => setup.first_pass_bounds(pass, c, out, stop_at),
+                            None => {
+                                if let Some(f) = motions.get(c) {
+                                    setup.ordering_bounds(f, out);
+                                }
+                            }
                         }
                     }
                 });
@@ -738,8 +841,16 @@ fn ordered_scan(
         .chunks(k.max(1))
         .map(|b| b.iter().zip(&setup.weights).map(|(x, w)| x * w).sum())
         .collect();
-    let mut order: Vec<usize> = (0..candidates.len()).collect();
-    order.sort_by(|&a, &b| totals[a].total_cmp(&totals[b]).then(a.cmp(&b)));
+    // Sorting (bound, slot) pairs keeps the keys beside the slots (no lookups while sorting);
+    // ties keep the library's order.
+    let mut keyed: Vec<(f64, usize)> = totals
+        .iter()
+        .copied()
+        .zip(0..)
+        .filter(|&(total, _)| !setup.prunes(total, stop_at))
+        .collect();
+    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let order: Vec<usize> = keyed.into_iter().map(|(_, slot)| slot).collect();
     for (slot, &c) in candidates.iter().enumerate() {
         if let Some(o) = outcomes.get_mut(c) {
             *o = Outcome {
