@@ -121,12 +121,59 @@ enum Command {
     },
     /// Write the procedural demo library (walk, run, jump, wave, kick, squat, bow) as BVH files
     /// with a labels.csv.
+    ///
+    /// With --from DIR: write COUNT variants of DIR's clips (cropped, time-warped, mixed,
+    /// noised) as curves, OUT being an .npy (with a .files.txt beside it) or a .csv.
     Synth {
-        /// Folder to write (created; must hold nothing but an earlier demo).
-        out_dir: PathBuf,
+        /// Folder to write (created; must hold nothing but an earlier demo), or with --from the
+        /// .npy or .csv file.
+        out: PathBuf,
         /// Seed of every random choice (the embedded demo uses the default).
         #[arg(long, default_value_t = mocurve::motion::synth::DEMO_SEED)]
         seed: u64,
+        /// Build a large library of curves from the clips of this folder.
+        #[arg(long, value_name = "DIR")]
+        from: Option<PathBuf>,
+        /// Variants to write (with --from).
+        #[arg(long, default_value_t = 1000, requires = "from")]
+        count: usize,
+        /// Working length of the variants (with --from).
+        #[arg(long, default_value_t = 128, requires = "from")]
+        length: usize,
+        #[command(flatten)]
+        load: LoadArgs,
+    },
+    /// Benchmark a large library: index COUNT variants of DIR's clips (see synth --from), then
+    /// time exact 1-NN queries by fresh variants; brute force checks the first --check answers.
+    Scale {
+        /// Folder of source clips (searched recursively).
+        dir: PathBuf,
+        #[arg(long, default_value_t = 100_000)]
+        count: usize,
+        #[arg(long, default_value_t = 50)]
+        queries: usize,
+        /// Queries also answered by brute force (which must agree).
+        #[arg(long, default_value_t = 3)]
+        check: usize,
+        #[arg(long, default_value_t = 128)]
+        length: usize,
+        #[arg(long, default_value_t = 0.2)]
+        epsilon: f64,
+        /// none | kim | keogh | lowe | lowe-paper | cascade
+        #[arg(long, default_value = "cascade")]
+        bound: String,
+        /// paper | abs | squared
+        #[arg(long, default_value = "paper")]
+        cost: String,
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        load: LoadArgs,
     },
     /// Load motion files and show their frames, joints, 14-joint mapping and curves.
     Inspect {
@@ -371,7 +418,64 @@ fn main() -> ExitCode {
                 Err(error) => usage(error),
             }
         }
-        Command::Synth { out_dir, seed } => match cli::synth::run(&out_dir, seed) {
+        Command::Synth {
+            out,
+            seed,
+            from: Some(dir),
+            count,
+            length,
+            load,
+        } => match load.options() {
+            Ok(options) => print_files(cli::synth::run_from(
+                &dir, count, length, seed, &options, &out,
+            )),
+            Err(error) => usage(error),
+        },
+        Command::Scale {
+            dir,
+            count,
+            queries,
+            check,
+            length,
+            epsilon,
+            bound,
+            cost,
+            threads,
+            seed,
+            json,
+            load,
+        } => {
+            let (cost, bound) = match (parse_cost(&cost), parse_bound(&bound)) {
+                (Ok(cost), Ok(bound)) => (cost, bound),
+                (Err(error), _) | (_, Err(error)) => return usage(error),
+            };
+            let options = match load.options() {
+                Ok(options) => options,
+                Err(error) => return usage(error),
+            };
+            let config = mocurve::eval::scale::ScaleConfig {
+                count,
+                queries,
+                check,
+                seed,
+                threads,
+                index: IndexParams {
+                    length,
+                    epsilon,
+                    ..IndexParams::default()
+                },
+                variants: mocurve::curve::variants::VariantParams::default(),
+                bound,
+                cost,
+            };
+            match cli::scale::run(&dir, &config, &options, json) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(error) => usage(error),
+            }
+        }
+        Command::Synth {
+            out: out_dir, seed, ..
+        } => match cli::synth::run(&out_dir, seed) {
             Ok(count) => {
                 println!(
                     "wrote {count} clips and labels.csv to {}",

@@ -5,6 +5,7 @@ pub mod evaluate;
 pub mod experiment;
 pub mod inspect;
 pub mod query;
+pub mod scale;
 pub mod synth;
 
 use crate::motion::{LoadOptions, UserMapping};

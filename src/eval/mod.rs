@@ -5,3 +5,4 @@ pub mod chart;
 pub mod evaluate;
 pub mod experiment;
 pub mod report;
+pub mod scale;

@@ -1,0 +1,92 @@
+//! `mocurve scale DIR`: the large-library benchmark of [`crate::eval::scale`], printed as a
+//! table or JSON.
+
+use super::UsageError;
+use crate::eval::scale::{ScaleConfig, ScaleReport};
+use crate::motion::LoadOptions;
+use std::path::Path;
+
+fn mib(bytes: u64) -> String {
+    format!("{:.1} MiB", bytes as f64 / (1024.0 * 1024.0))
+}
+
+/// The report as a readable table.
+pub fn table(r: &ScaleReport) -> String {
+    let memory = |m: Option<crate::eval::scale::Memory>| {
+        m.map_or("n/a".to_string(), |m| {
+            format!("{} resident, {} peak", mib(m.resident), mib(m.peak))
+        })
+    };
+    let mut lines = vec![
+        format!("machine            {}", r.machine),
+        format!(
+            "library            {} motions x {} curves, length {}, epsilon {}",
+            r.motions, r.curves, r.length, r.epsilon
+        ),
+        format!(
+            "index build        {:.0} ms (generate + features, all cores)",
+            r.build_ms
+        ),
+        format!("curves+envelopes   {}", mib(r.curve_envelope_bytes)),
+        format!("index heap         {}", mib(r.index_bytes)),
+        format!("memory before      {}", memory(r.memory_before)),
+        format!("memory after build {}", memory(r.memory_after_build)),
+    ];
+    if let (Some(peak), Some(ratio)) = (r.peak_resident, r.peak_ratio) {
+        lines.push(format!(
+            "peak resident      {} = {ratio:.2} x curves+envelopes",
+            mib(peak)
+        ));
+    }
+    lines.push(format!(
+        "exact 1-NN ({}, {} threads, {} queries): median {:.2} ms, p90 {:.2}, min {:.2}, max {:.2}",
+        r.bound,
+        r.threads,
+        r.queries,
+        r.query_ms.median,
+        r.query_ms.p90,
+        r.query_ms.min,
+        r.query_ms.max
+    ));
+    lines.push(format!(
+        "pruning power      {:.2}%; per query: {:.0} never visited, {:.0} pruned by a bound, {:.1} abandoned, {:.1} full cDTWs",
+        100.0 * r.mean_pruning_power,
+        r.mean_pruned_by_order,
+        r.mean_pruned_by_bound,
+        r.mean_abandoned,
+        r.mean_full_dtw
+    ));
+    lines.push(format!(
+        "brute force        {} of {} answers agree; median {:.0} ms",
+        r.agreed, r.checked, r.brute_force_ms.median
+    ));
+    lines.join("\n")
+}
+
+/// Loads the sources, runs the benchmark and prints it. Disagreeing answers are an error.
+pub fn run(
+    dir: &Path,
+    config: &ScaleConfig,
+    options: &LoadOptions,
+    json: bool,
+) -> Result<(), UsageError> {
+    if config.count == 0 {
+        return Err(UsageError("--count must be at least 1".into()));
+    }
+    let (sources, _) = super::synth::sources(dir, options)?;
+    let report = crate::eval::scale::run(&sources, config, &|phase| eprintln!("mocurve: {phase}"))
+        .map_err(|e| UsageError(e.to_string()))?;
+    if json {
+        let text = serde_json::to_string_pretty(&report).map_err(|e| UsageError(e.to_string()))?;
+        println!("{text}");
+    } else {
+        println!("{}", table(&report));
+    }
+    if report.agreed != report.checked {
+        return Err(UsageError(format!(
+            "only {} of {} answers agree with brute force",
+            report.agreed, report.checked
+        )));
+    }
+    Ok(())
+}
