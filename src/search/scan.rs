@@ -152,8 +152,8 @@ impl Setup<'_> {
     }
 
     /// Per-curve ordering bounds of candidate `c` from the index's contiguous first-pass table:
-    /// LB_Kim, and for the cascade the larger of it and LB_Keogh against the candidate's coarse
-    /// envelope. (LB_Keogh of the candidate's coarse value range against the query's envelope
+    /// LB_Kim, and for the cascade the larger of it and LB_Keogh (SPEC §4) against the
+    /// candidate's coarse envelope. (LB_Keogh of the candidate's coarse value range against the query's envelope
     /// was measured too: a third fewer candidates visited, but slower at 100,000 motions.)
     /// Returns early, with the bounds so far, once their total prunes against `stop_at`.
     fn first_pass_bounds(&self, pass: &FirstPass, c: usize, out: &mut [f64], stop_at: f64) {
@@ -199,8 +199,8 @@ impl Setup<'_> {
 
     /// An upper bound of the k-th best distance from a sample of the candidates, before any
     /// ordering: the first pass's bounds of every `stride`-th candidate pick the most promising
-    /// few, whose distances (computed in full) bound the k-th best from above. Infinity when
-    /// too few.
+    /// few, whose diagonal paths' costs (the diagonal lies in every band) bound their cDTWs,
+    /// and so the k-th best, from above. Infinity when too few.
     fn sampled_upper(&self, pass: &FirstPass, candidates: &[usize], k: usize) -> f64 {
         let curves = self.index.curve_names.len();
         let stride = (candidates.len() / 1024).max(1);
