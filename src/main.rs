@@ -464,9 +464,9 @@ fn main() -> ExitCode {
                     epsilon,
                     ..IndexParams::default()
                 },
-                variants: mocurve::curve::variants::VariantParams::default(),
                 bound,
                 cost,
+                ..Default::default()
             };
             match cli::scale::run(&dir, &config, &options, json) {
                 Ok(()) => ExitCode::SUCCESS,

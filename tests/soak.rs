@@ -15,7 +15,7 @@ mod common;
 
 use mocurve::curve::BoneAngleCurves;
 use mocurve::curve::variants::{VariantParams, variant};
-use mocurve::eval::scale::memory;
+use mocurve::eval::scale::{ScaleConfig, build_index, memory};
 use mocurve::search::dataset::SplitMix64;
 use mocurve::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchIndex,
@@ -60,16 +60,13 @@ fn random_params(rng: &mut SplitMix64) -> IndexParams {
 }
 
 fn build(sources: &[BoneAngleCurves], params: IndexParams, seed: u64) -> SearchIndex {
-    let variants = VariantParams {
-        length: params.length,
-        ..VariantParams::default()
+    let config = ScaleConfig {
+        count: MOTIONS,
+        seed,
+        index: params,
+        ..ScaleConfig::default()
     };
-    let motions: Vec<MotionFeatures> = (0..MOTIONS as u64)
-        .filter_map(|i| variant(sources, i, seed, &variants))
-        .map(|(c, _)| MotionFeatures::from_resampled(&c, &params))
-        .collect();
-    let names = sources[0].names().to_vec();
-    SearchIndex::from_motions(params, names, motions)
+    build_index(sources, &config).unwrap()
 }
 
 struct Soak {

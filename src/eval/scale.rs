@@ -53,6 +53,34 @@ pub struct ScaleConfig {
     pub cost: CostMode,
 }
 
+impl ScaleConfig {
+    /// The generator's parameters at the index's working length.
+    fn variant_params(&self) -> VariantParams {
+        VariantParams {
+            length: self.index.length,
+            ..self.variants
+        }
+    }
+}
+
+/// The command line's defaults: 100,000 motions, 50 queries, 3 checked, 2 threads, the
+/// default index and generator, the cascade and the paper's cost.
+impl Default for ScaleConfig {
+    fn default() -> Self {
+        Self {
+            count: 100_000,
+            queries: 50,
+            check: 3,
+            seed: 1,
+            threads: 2,
+            index: IndexParams::default(),
+            variants: VariantParams::default(),
+            bound: BoundMode::Cascade,
+            cost: CostMode::Paper,
+        }
+    }
+}
+
 /// Median, 90th percentile and extremes of a sample, in milliseconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct Times {
@@ -128,10 +156,7 @@ pub fn build_index(
         .first()
         .map(|c| c.names().to_vec())
         .ok_or(SearchError::EmptyLibrary)?;
-    let variants = VariantParams {
-        length: config.index.length,
-        ..config.variants
-    };
+    let variants = config.variant_params();
     let motions: Vec<MotionFeatures> = (0..config.count as u64)
         .into_par_iter()
         .filter_map(|i| variant(sources, i, config.seed, &variants))
@@ -142,10 +167,7 @@ pub fn build_index(
 
 /// The query variants: the same generator on another stream, so no query is in the index.
 pub fn query_variants(sources: &[BoneAngleCurves], config: &ScaleConfig) -> Vec<MotionFeatures> {
-    let variants = VariantParams {
-        length: config.index.length,
-        ..config.variants
-    };
+    let variants = config.variant_params();
     (0..config.queries as u64)
         .filter_map(|i| variant(sources, i, !config.seed, &variants))
         .map(|(curves, _)| MotionFeatures::from_resampled(&curves, &config.index))

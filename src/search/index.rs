@@ -49,9 +49,7 @@ impl CurveFeatures {
             self.lowe.lower.t.len(),
         ]
     }
-}
 
-impl CurveFeatures {
     /// Bytes of the curve and its two envelopes (what the scale target is measured against).
     pub fn curve_envelope_bytes(&self) -> usize {
         8 * (self.values.len() + self.envelope.upper.len() + self.envelope.lower.len())
@@ -191,6 +189,8 @@ impl FirstPass {
 pub struct SearchIndex {
     pub params: IndexParams,
     pub curve_names: Vec<String>,
+    /// Not to be changed once the index has been scanned: the first-pass table is derived from
+    /// them (build a new index with [`SearchIndex::from_motions`] instead).
     pub motions: Vec<MotionFeatures>,
     /// Built on the first scan (see [`SearchIndex::first_pass`]).
     first_pass: std::sync::OnceLock<FirstPass>,
@@ -220,7 +220,7 @@ impl SearchIndex {
         }
     }
 
-    /// The first-pass table, built once (a few milliseconds per 10,000 motions).
+    /// The first-pass table, built on first use and kept.
     pub fn first_pass(&self) -> &FirstPass {
         self.first_pass.get_or_init(|| {
             FirstPass::new(&self.motions, self.curve_names.len(), self.params.length)

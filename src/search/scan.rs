@@ -243,12 +243,11 @@ impl Setup<'_> {
             };
             *slot = match self.options.bound {
                 BoundMode::None | BoundMode::LowePaper => 0.0,
-                BoundMode::Kim => lb_kim(&q.values, &c.values, cost),
+                // The ordered scan reads these two from the first-pass table instead.
+                BoundMode::Kim | BoundMode::Cascade => lb_kim(&q.values, &c.values, cost),
                 BoundMode::Keogh => lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY)
                     .max(lb_keogh(&c.envelope, &q.values, cost, f64::INFINITY)),
                 BoundMode::Lowe => lowe(),
-                // From the first-pass table (see first_pass_bounds).
-                BoundMode::Cascade => lb_kim(&q.values, &c.values, cost),
             };
         }
     }
