@@ -14,11 +14,11 @@ use mocurve::curve::envelope::Envelope;
 use mocurve::curve::geometry::outlier_area;
 use mocurve::curve::simplify::{lowe, lowe_upper};
 use mocurve::search::bounds::{
-    TimeLevels, lb_keogh, lb_keogh_coarse, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
-    lb_time_aware,
+    SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
+    lb_segment_means, lb_time_aware,
 };
 use mocurve::search::dtw::cdtw;
-use mocurve::search::index::{COARSE, CurveFeatures};
+use mocurve::search::index::{CurveFeatures, SEGMENT};
 use mocurve::search::{CostMode, IndexParams, MotionFeatures, SearchIndex};
 use std::hint::black_box;
 
@@ -74,13 +74,14 @@ fn kernels(c: &mut Criterion) {
             }],
         );
         let pass = single.first_pass();
-        group.bench_function(id("lb_keogh_coarse"), |b| {
+        let means = SegmentMeans::new(&q.values, &q.envelope, SEGMENT, pass.origin, pass.step);
+        group.bench_function(id("lb_segment_means"), |b| {
             b.iter(|| {
-                lb_keogh_coarse(
-                    black_box(&q.values),
+                lb_segment_means(
+                    black_box(&means),
+                    &pass.mean[..pass.segments],
                     &pass.upper[..pass.segments],
                     &pass.lower[..pass.segments],
-                    COARSE,
                     cost,
                 )
             })

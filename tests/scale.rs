@@ -156,3 +156,75 @@ fn the_scale_benchmark_agrees_with_brute_force_and_accounts_its_memory() {
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("--count"), "{stderr}");
 }
+
+#[test]
+fn the_cascade_equals_brute_force_on_a_library_of_thousands() {
+    // 6,000 variants of the demo clips: three blocks of the first pass, with its early exact
+    // distances, both levels of segment means and the LB_Kim ends all in play; k nearest and
+    // range queries, three costs, weights. Brute force is the oracle.
+    use mocurve::search::{BoundMode, CostMode, QueryKind};
+    let library = mocurve::motion::Library::load(
+        Path::new(&demo()),
+        &mocurve::motion::LoadOptions::default(),
+        &|_| {},
+    );
+    let sources: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();
+    let config = mocurve::eval::scale::ScaleConfig {
+        count: 6000,
+        queries: 6,
+        ..Default::default()
+    };
+    let index = mocurve::eval::scale::build_index(&sources, &config).unwrap();
+    let queries = mocurve::eval::scale::query_variants(&sources, &config);
+    assert_eq!((index.len(), queries.len()), (6000, 6));
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut pruned = 0;
+    for (i, query) in queries.iter().enumerate() {
+        let cost = [CostMode::Paper, CostMode::Abs, CostMode::Squared][i % 3];
+        let weights = (i % 2 == 1).then(|| (0..10).map(|w| 0.5 + w as f64 * 0.1).collect());
+        for kind in [
+            QueryKind::Nearest(1),
+            QueryKind::Nearest(5),
+            QueryKind::Range,
+        ] {
+            let options = |bound| ScanOptions {
+                kind,
+                bound,
+                cost,
+                // A range that holds a few dozen motions at these costs.
+                delta: match cost {
+                    CostMode::Squared => 60.0,
+                    _ => 4.0,
+                },
+                threads: 2,
+                weights: weights.clone(),
+                ..ScanOptions::default()
+            };
+            let fast = scan(&index, query, &options(BoundMode::Cascade), &never, &NoSink).unwrap();
+            let brute = scan(&index, query, &options(BoundMode::None), &never, &NoSink).unwrap();
+            let ids = |r: &mocurve::search::ScanResult| -> Vec<usize> {
+                r.matches.iter().map(|m| m.motion).collect()
+            };
+            assert_eq!(ids(&fast), ids(&brute), "query {i}, {kind:?}, {cost:?}");
+            for (a, b) in fast.matches.iter().zip(&brute.matches) {
+                assert!((a.distance - b.distance).abs() <= 1e-9 * b.distance.max(1.0));
+                assert!(a.lower_bound <= a.distance * (1.0 + 1e-9));
+            }
+            // Every match was computed in full, and every outcome's bound is below its
+            // brute-force distance.
+            for m in &fast.matches {
+                assert_eq!(
+                    fast.outcomes[m.motion].stage,
+                    mocurve::search::Stage::Computed
+                );
+            }
+            for (o, b) in fast.outcomes.iter().zip(&brute.outcomes) {
+                let d = b.distance.unwrap();
+                assert!(o.lower_bound <= d * (1.0 + 1e-9) + 1e-9, "{o:?} vs {d}");
+            }
+            pruned += fast.stats.pruned_by_order;
+        }
+    }
+    // The first pass does prune here (else this test would not test it).
+    assert!(pruned > 6 * 3 * 3000, "{pruned}");
+}

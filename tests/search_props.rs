@@ -119,20 +119,35 @@ proptest! {
     }
 
     #[test]
-    fn the_first_pass_table_bounds_stay_below_lb_keogh((a, b) in pair(2..=90), epsilon in 0.0..0.6f64, scale in prop_oneof![Just(1.0), Just(1e-7), Just(1e7)]) {
-        // The coarse envelope is stored as f32, rounded outwards: at any magnitude, LB_Keogh
-        // against it stays at or below LB_Keogh against the exact envelope.
-        let (a, b): (Vec<f64>, Vec<f64>) = (a.iter().map(|x| x * scale + 0.1).collect(), b.iter().map(|x| x * scale).collect());
+    fn the_first_pass_table_bounds_stay_below_lb_keogh((a, b) in pair(2..=90), epsilon in 0.0..0.6f64, scale in prop_oneof![Just(1.0), Just(1e-7), Just(1e7)], shift in prop_oneof![Just(0.0), Just(-1e3), Just(5e6)]) {
+        // The segment means are stored as u16 steps rounded outwards: at any magnitude and
+        // offset, the bound over them at both levels stays at or below the larger LB_Keogh
+        // (and so below cDTW).
+        let (a, b): (Vec<f64>, Vec<f64>) = (a.iter().map(|x| x * scale + 0.1 + shift).collect(), b.iter().map(|x| x * scale + shift).collect());
         let params = IndexParams { length: a.len(), epsilon, ..IndexParams::default() };
         let candidate = MotionFeatures { curves: vec![mocurve::search::index::CurveFeatures::new(b.clone(), &params)] };
         let index = mocurve::search::SearchIndex::from_motions(params, vec!["c".into()], vec![candidate]);
         let pass = index.first_pass();
         prop_assert_eq!(pass.ends.as_slice(), &[b[0], b[b.len() - 1]][..]);
-        let env = Envelope::new(&b, params.band());
+        prop_assert!(pass.step > 0.0);
+        let (env_a, env_b) = (Envelope::new(&a, params.band()), Envelope::new(&b, params.band()));
+        let levels = [
+            (mocurve::search::index::SEGMENT, pass.segments, &pass.mean, &pass.upper, &pass.lower),
+            (mocurve::search::index::SUMMARY, pass.summary_segments, &pass.summary_mean, &pass.summary_upper, &pass.summary_lower),
+        ];
         for cost in COSTS {
-            let coarse = mocurve::search::bounds::lb_keogh_coarse(&a, &pass.upper, &pass.lower, mocurve::search::index::COARSE, cost);
-            let keogh = lb_keogh(&env, &a, cost, f64::INFINITY);
-            prop_assert!(coarse <= keogh * (1.0 + 1e-12) + 1e-300, "{coarse} > {keogh}");
+            let keogh = lb_keogh(&env_b, &a, cost, f64::INFINITY).max(lb_keogh(&env_a, &b, cost, f64::INFINITY));
+            let d = cdtw(&a, &b, params.band(), cost, f64::INFINITY);
+            let mut bounds = Vec::new();
+            for &(width, n, mean, upper, lower) in &levels {
+                let means = mocurve::search::bounds::SegmentMeans::new(&a, &env_a, width, pass.origin, pass.step);
+                let bound = mocurve::search::bounds::lb_segment_means(&means, &mean[..n], &upper[..n], &lower[..n], cost);
+                prop_assert!(bound <= keogh * (1.0 + 1e-12) + 1e-300, "width {width}: {bound} > {keogh}");
+                prop_assert!(bound <= d * (1.0 + 1e-12) + 1e-300, "width {width}: {bound} > cDTW {d}");
+                bounds.push(bound);
+            }
+            // Finer segments bound at least as tightly, up to the steps' rounding.
+            prop_assert!(bounds[0] + 2.0 * pass.step * a.len() as f64 >= bounds[1], "{bounds:?}");
         }
     }
 

@@ -230,32 +230,109 @@ impl TimeLevels {
     }
 }
 
-/// LB_Keogh against a coarse envelope (per segment of `width` samples, the max of U and the min
-/// of L, stored as f32 rounded outwards): every sample's interval only widens, so this stays
-/// below LB_Keogh and cDTW.
+/// A curve and an envelope as means over segments of a few samples, in the steps of a
+/// quantised table (value = origin + step * t), for [`lb_segment_means`]: the query's side, in
+/// f64, built once per query.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SegmentMeans {
+    /// Samples in each segment.
+    pub len: Vec<f64>,
+    /// The mean, as an interval that holds it whatever the rounding: [low, high].
+    pub mean_low: Vec<f64>,
+    pub mean_high: Vec<f64>,
+    /// The envelope's means, rounded outwards.
+    pub upper: Vec<f64>,
+    pub lower: Vec<f64>,
+    pub step: f64,
+}
+
+/// How far a mean of values near `x`, computed in f64 and taken to steps of `step` above
+/// `origin`, can be from the exact one, in steps.
+pub fn steps_error(x: f64, origin: f64, step: f64) -> f64 {
+    8.0 * (x.abs() + origin.abs()) * f64::EPSILON / step + 1e-9
+}
+
+/// The mean of each run of `width` values (the last run may be shorter).
+pub fn segment_means(v: &[f64], width: usize) -> Vec<f64> {
+    v.chunks(width.max(1))
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect()
+}
+
+impl SegmentMeans {
+    pub fn new(values: &[f64], envelope: &Envelope, width: usize, origin: f64, step: f64) -> Self {
+        // In steps, moved by `side` times the rounding error.
+        let steps = |v: &[f64], side: f64| -> Vec<f64> {
+            segment_means(v, width)
+                .into_iter()
+                .map(|x| (x - origin) / step + side * steps_error(x, origin, step))
+                .collect()
+        };
+        Self {
+            len: values
+                .chunks(width.max(1))
+                .map(|c| c.len() as f64)
+                .collect(),
+            mean_low: steps(values, -1.0),
+            mean_high: steps(values, 1.0),
+            upper: steps(&envelope.upper, 1.0),
+            lower: steps(&envelope.lower, -1.0),
+            step,
+        }
+    }
+}
+
+/// LB_Keogh over segment means (beyond the paper; a lower bound by SPEC §4): for a segment
+/// of n samples, sum_i d(v_i, [L_i, U_i]) >= n d(mean v, [mean L, mean U]), because
+/// sum (v_i - U_i)+ >= (sum (v_i - U_i))+ and likewise below (and for the squared cost
+/// sum d_i^2 >= (sum d_i)^2 / n). Both ways: the candidate's means (`mean`, in steps rounded
+/// down, so the true mean lies within one step above) against the query's envelope, and the
+/// query's means against the candidate's envelope means (`upper` rounded up, `lower` down);
+/// the larger of the two. Costs about as much as LB_Keogh over m / width samples.
 #[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
-pub fn lb_keogh_coarse(
-    v: &[f64],
-    upper: &[f32],
-    lower: &[f32],
-    width: usize,
+pub fn lb_segment_means(
+    query: &SegmentMeans,
+    mean: &[u16],
+    upper: &[u16],
+    lower: &[u16],
     cost: CostMode,
 ) -> f64 {
     let squared = cost == CostMode::Squared;
-    let mut acc = [0.0f64; 8];
-    for ((segment, &hi), &lo) in v.chunks(width.max(1)).zip(upper).zip(lower) {
-        let (hi, lo) = (f64::from(hi), f64::from(lo));
-        if segment.len() <= 8 {
-            for (a, &x) in acc.iter_mut().zip(segment) {
-                let d = positive(x - hi) + positive(lo - x);
-                *a += if squared { d * d } else { d };
-            }
+    let n = query
+        .len
+        .len()
+        .min(query.mean_low.len())
+        .min(query.mean_high.len())
+        .min(query.upper.len())
+        .min(query.lower.len())
+        .min(mean.len())
+        .min(upper.len())
+        .min(lower.len());
+    let (mut eq, mut ec) = ([0.0f64; 4], [0.0f64; 4]);
+    let mut one = |s: usize, lane: usize| {
+        let (w, qu, ql) = (query.len[s], query.upper[s], query.lower[s]);
+        let (low, high) = (query.mean_low[s], query.mean_high[s]);
+        let down = f64::from(mean[s]);
+        // Within one step above the stored one, with room for the margins of its rounding.
+        let up = down + 1.0 + 1e-5;
+        let a = positive(down - qu) + positive(ql - up);
+        let b = positive(low - f64::from(upper[s])) + positive(f64::from(lower[s]) - high);
+        if squared {
+            eq[lane] += w * a * a;
+            ec[lane] += w * b * b;
         } else {
-            for &x in segment {
-                let d = positive(x - hi) + positive(lo - x);
-                acc[0] += if squared { d * d } else { d };
-            }
+            eq[lane] += w * a;
+            ec[lane] += w * b;
         }
+    };
+    for s in 0..n {
+        one(s, s % 4);
     }
-    acc.iter().sum()
+    let (eq, ec) = (eq.iter().sum::<f64>(), ec.iter().sum::<f64>());
+    let scale = if squared {
+        query.step * query.step
+    } else {
+        query.step
+    };
+    eq.max(ec) * scale
 }

@@ -19,8 +19,10 @@ pub struct CurveFeatures {
     pub lowe: LoweShape,
 }
 
-/// Samples per segment of the coarse envelope of [`FirstPass`].
-pub const COARSE: usize = 8;
+/// Samples per segment of [`FirstPass`].
+pub const SEGMENT: usize = 4;
+/// Samples per segment of [`FirstPass`]'s summary level.
+pub const SUMMARY: usize = 32;
 
 impl CurveFeatures {
     pub fn new(values: Vec<f64>, params: &IndexParams) -> Self {
@@ -115,72 +117,144 @@ pub struct P1 {
 
 /// What the scan's first pass reads of every candidate, in one contiguous table, so that the
 /// pass streams through memory instead of visiting each motion's curves: per motion and curve,
-/// the first and last values (LB_Kim) and the envelope over segments of [`COARSE`] samples (the
-/// max of U and the min of L per segment, stored as f32 rounded outwards, so every sample's
-/// interval only widens and LB_Keogh against it stays a lower bound).
+/// the first and last values (LB_Kim) and, over segments of [`SEGMENT`] samples, the means of
+/// the curve (rounded down) and of its envelope (U rounded up, L rounded down), for
+/// [`super::bounds::lb_segment_means`]. The means are stored as u16 steps of `step` above
+/// `origin` (a power of two, so each step converts back exactly): the pass is limited by how
+/// many bytes it reads, and halving them from f32 halved its time.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FirstPass {
     pub curves: usize,
     pub segments: usize,
     /// [motion][curve][first, last].
     pub ends: Vec<f64>,
-    /// [motion][curve][segment].
-    pub upper: Vec<f32>,
-    pub lower: Vec<f32>,
+    /// [motion][curve][segment], in steps above `origin`.
+    pub mean: Vec<u16>,
+    pub upper: Vec<u16>,
+    pub lower: Vec<u16>,
+    /// The same over segments of [`SUMMARY`] samples, read first: a candidate whose bound
+    /// from these already prunes needs none of the finer ones.
+    pub summary_segments: usize,
+    pub summary_mean: Vec<u16>,
+    pub summary_upper: Vec<u16>,
+    pub summary_lower: Vec<u16>,
+    pub origin: f64,
+    /// Zero when the values do not fit (not finite): the segment bound is then left out.
+    pub step: f64,
 }
 
-/// f32 at or above `x`.
-fn f32_up(x: f64) -> f32 {
-    let y = x as f32;
-    if f64::from(y) < x { y.next_up() } else { y }
-}
-
-/// f32 at or below `x`.
-fn f32_down(x: f64) -> f32 {
-    let y = x as f32;
-    if f64::from(y) > x { y.next_down() } else { y }
+/// Steps of a quantised table: the lowest value and a power of two that spans the values in
+/// fewer than 65,000 steps (None when a value is not finite).
+fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in motions.iter().flat_map(|m| &m.curves) {
+        for &x in c
+            .values
+            .iter()
+            .chain(&c.envelope.upper)
+            .chain(&c.envelope.lower)
+        {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    // Steps no finer than f64 resolves at these magnitudes, so that rounding stays a
+    // fraction of a step (see `steps_error`).
+    let span = (hi - lo)
+        .max(lo.abs().max(hi.abs()) * 2f64.powi(-40) * 65_000.0)
+        .max(f64::MIN_POSITIVE);
+    let step = 2f64.powi((span / 65_000.0).log2().ceil() as i32);
+    let origin = (lo / step).floor() * step;
+    (step.is_finite() && step > 0.0 && (hi - origin) / step < 65_400.0).then_some((origin, step))
 }
 
 impl FirstPass {
     pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
-        let segments = length.div_ceil(COARSE);
+        let segments = length.div_ceil(SEGMENT);
+        let summary_segments = length.div_ceil(SUMMARY);
+        let cells = motions.len() * curves * segments;
+        let summary_cells = motions.len() * curves * summary_segments;
+        let (origin, step) = quantisation(motions).unwrap_or((0.0, 0.0));
         let mut pass = Self {
             curves,
             segments,
             ends: Vec::with_capacity(motions.len() * curves * 2),
-            upper: Vec::with_capacity(motions.len() * curves * segments),
-            lower: Vec::with_capacity(motions.len() * curves * segments),
+            mean: Vec::with_capacity(cells),
+            upper: Vec::with_capacity(cells),
+            lower: Vec::with_capacity(cells),
+            summary_segments,
+            summary_mean: Vec::with_capacity(summary_cells),
+            summary_upper: Vec::with_capacity(summary_cells),
+            summary_lower: Vec::with_capacity(summary_cells),
+            origin,
+            step,
+        };
+        // In steps, rounded outwards past the rounding error of the means and the conversion.
+        let steps = |v: &[f64], up: bool, width: usize| -> Vec<u16> {
+            let segments = length.div_ceil(width);
+            if step == 0.0 {
+                return vec![0; segments];
+            }
+            super::bounds::segment_means(v, width)
+                .into_iter()
+                .map(|x| {
+                    let t = (x - origin) / step;
+                    let margin = 1e-6 + super::bounds::steps_error(x, origin, step);
+                    let t = if up {
+                        (t + margin).ceil()
+                    } else {
+                        (t - margin).floor()
+                    };
+                    t.clamp(0.0, f64::from(u16::MAX)) as u16
+                })
+                .chain(std::iter::repeat(if up { u16::MAX } else { 0 }))
+                .take(segments)
+                .collect()
         };
         for motion in motions {
             for k in 0..curves {
-                let Some(c) = motion.curves.get(k) else {
+                let c = motion.curves.get(k).filter(|c| c.values.len() == length);
+                let Some(c) = c else {
                     // A motion with fewer curves: bounds of zero (never prunes).
                     pass.ends.extend([f64::NAN, f64::NAN]);
-                    pass.upper
-                        .extend(std::iter::repeat_n(f32::INFINITY, segments));
-                    pass.lower
-                        .extend(std::iter::repeat_n(f32::NEG_INFINITY, segments));
+                    pass.mean.extend(std::iter::repeat_n(0, segments));
+                    pass.upper.extend(std::iter::repeat_n(u16::MAX, segments));
+                    pass.lower.extend(std::iter::repeat_n(0, segments));
+                    pass.summary_mean
+                        .extend(std::iter::repeat_n(0, summary_segments));
+                    pass.summary_upper
+                        .extend(std::iter::repeat_n(u16::MAX, summary_segments));
+                    pass.summary_lower
+                        .extend(std::iter::repeat_n(0, summary_segments));
                     continue;
                 };
                 pass.ends
                     .push(c.values.first().copied().unwrap_or(f64::NAN));
                 pass.ends.push(c.values.last().copied().unwrap_or(f64::NAN));
-                for s in 0..segments {
-                    let range = s * COARSE..((s + 1) * COARSE).min(c.envelope.upper.len());
-                    let hi = c.envelope.upper.get(range.clone()).unwrap_or(&[]);
-                    let lo = c.envelope.lower.get(range).unwrap_or(&[]);
-                    pass.upper
-                        .push(f32_up(hi.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
-                    pass.lower
-                        .push(f32_down(lo.iter().copied().fold(f64::INFINITY, f64::min)));
-                }
+                pass.mean.extend(steps(&c.values, false, SEGMENT));
+                pass.upper.extend(steps(&c.envelope.upper, true, SEGMENT));
+                pass.lower.extend(steps(&c.envelope.lower, false, SEGMENT));
+                pass.summary_mean.extend(steps(&c.values, false, SUMMARY));
+                pass.summary_upper
+                    .extend(steps(&c.envelope.upper, true, SUMMARY));
+                pass.summary_lower
+                    .extend(steps(&c.envelope.lower, false, SUMMARY));
             }
         }
         pass
     }
 
     pub fn heap_bytes(&self) -> usize {
-        8 * self.ends.capacity() + 4 * (self.upper.capacity() + self.lower.capacity())
+        8 * self.ends.capacity()
+            + 2 * (self.mean.capacity()
+                + self.upper.capacity()
+                + self.lower.capacity()
+                + self.summary_mean.capacity()
+                + self.summary_upper.capacity()
+                + self.summary_lower.capacity())
     }
 }
 

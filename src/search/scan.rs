@@ -1,7 +1,9 @@
 //! The scan over a library (SPEC §8): k nearest neighbours or a range query.
 //!
-//! Exact modes compute a cheap lower bound for every candidate, visit candidates in increasing
-//! bound order on several threads sharing the best-so-far, prune each with tighter bounds where
+//! Exact modes compute a cheap lower bound for every candidate (the cascade, block by block,
+//! computing each block's most promising candidate at once so that the later blocks' bounds
+//! can stop early), visit candidates in increasing bound order on several threads sharing the
+//! best-so-far, prune each with tighter bounds where
 //! the mode has them, compute cDTW curve by curve with early abandoning (the distances of the
 //! curves done plus the bounds of the curves still to do, UCR Suite style), and stop once the
 //! next bound reaches the k-th best. They return what brute force returns (ties aside).
@@ -9,10 +11,11 @@
 //! drop true answers; its results are labelled approximate.
 
 use super::bounds::{
-    TimeLevels, lb_keogh, lb_keogh_coarse, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
+    SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
+    lb_segment_means,
 };
 use super::dtw::{LANES, Tails, cdtw, cdtw_lanes, cdtw_sum, dependent_cdtw};
-use super::index::{COARSE, FirstPass};
+use super::index::{FirstPass, SEGMENT, SUMMARY};
 use super::index::{MotionFeatures, SearchIndex};
 use super::params::{BoundMode, CostMode, SearchError};
 use serde::Serialize;
@@ -141,6 +144,9 @@ struct Setup<'a> {
     range_threshold: f64,
     /// The query's time levels, one per curve (cascade with a time cost only).
     levels: Vec<TimeLevels>,
+    /// The query's segment means, one per curve, over segments of [`SUMMARY`] and of
+    /// [`SEGMENT`] samples (cascade only).
+    segments: Vec<[SegmentMeans; 2]>,
 }
 
 impl Setup<'_> {
@@ -152,46 +158,69 @@ impl Setup<'_> {
     }
 
     /// Per-curve ordering bounds of candidate `c` from the index's contiguous first-pass table:
-    /// LB_Kim, and for the cascade the larger of it and LB_Keogh (SPEC §4) against the
-    /// candidate's coarse envelope. (LB_Keogh of the candidate's coarse value range against the query's envelope
-    /// was measured too: a third fewer candidates visited, but slower at 100,000 motions.)
-    /// Returns early, with the bounds so far, once their total prunes against `stop_at`.
+    /// LB_Kim, and for the cascade the larger of it and LB_Keogh over segment means both ways
+    /// (SPEC §4, [`lb_segment_means`]). (Measured before it at 100,000 motions: LB_Keogh
+    /// against a coarse envelope, the max of U and min of L per 8 samples, let 2 to 18 times as
+    /// many candidates through at the same cost; envelopes over groups of 32 similar motions
+    /// passed over too few groups to pay.) Returns early, with the bounds so far, once their
+    /// total prunes against `stop_at`.
     fn first_pass_bounds(&self, pass: &FirstPass, c: usize, out: &mut [f64], stop_at: f64) {
         let cost = self.options.cost;
-        let segments = pass.segments;
-        let mut total = 0.0;
-        for (k, slot) in out.iter_mut().enumerate() {
-            let Some(q) = self.query.curves.get(k) else {
-                continue;
-            };
-            let at = c * pass.curves + k;
-            let (Some(&first), Some(&last), Some(&q0), Some(&qn)) = (
-                pass.ends.get(2 * at),
-                pass.ends.get(2 * at + 1),
-                q.values.first(),
-                q.values.last(),
-            ) else {
-                continue;
-            };
-            if first.is_nan() || last.is_nan() {
-                continue;
-            }
-            let mut b = cost.value_cost(q0 - first)
-                + if q.values.len() > 1 {
-                    cost.value_cost(qn - last)
-                } else {
-                    0.0
+        // The summary level first; the finer level only when it does not prune.
+        for level in 0..2 {
+            let mut total = 0.0;
+            for (k, slot) in out.iter_mut().enumerate() {
+                let Some(q) = self.query.curves.get(k) else {
+                    continue;
                 };
-            let span = at * segments..(at + 1) * segments;
-            if self.options.bound == BoundMode::Cascade
-                && let (Some(upper), Some(lower)) =
-                    (pass.upper.get(span.clone()), pass.lower.get(span))
-            {
-                b = b.max(lb_keogh_coarse(&q.values, upper, lower, COARSE, cost));
+                let at = c * pass.curves + k;
+                let (Some(&first), Some(&last), Some(&q0), Some(&qn)) = (
+                    pass.ends.get(2 * at),
+                    pass.ends.get(2 * at + 1),
+                    q.values.first(),
+                    q.values.last(),
+                ) else {
+                    continue;
+                };
+                if first.is_nan() || last.is_nan() {
+                    continue;
+                }
+                let mut b = if level == 0 {
+                    cost.value_cost(q0 - first)
+                        + if q.values.len() > 1 {
+                            cost.value_cost(qn - last)
+                        } else {
+                            0.0
+                        }
+                } else {
+                    *slot
+                };
+                let (n, mean, upper, lower) = if level == 0 {
+                    (
+                        pass.summary_segments,
+                        &pass.summary_mean,
+                        &pass.summary_upper,
+                        &pass.summary_lower,
+                    )
+                } else {
+                    (pass.segments, &pass.mean, &pass.upper, &pass.lower)
+                };
+                let span = at * n..(at + 1) * n;
+                if let (Some(means), Some(mean), Some(upper), Some(lower)) = (
+                    self.segments.get(k).and_then(|s| s.get(level)),
+                    mean.get(span.clone()),
+                    upper.get(span.clone()),
+                    lower.get(span),
+                ) {
+                    b = b.max(lb_segment_means(means, mean, upper, lower, cost));
+                }
+                *slot = b;
+                total += b * self.weights.get(k).copied().unwrap_or(1.0);
+                if level == 1 && self.prunes(total, stop_at) {
+                    return;
+                }
             }
-            *slot = b;
-            total += b * self.weights.get(k).copied().unwrap_or(1.0);
-            if self.prunes(total, stop_at) {
+            if self.segments.is_empty() || self.prunes(total, stop_at) {
                 return;
             }
         }
@@ -199,11 +228,10 @@ impl Setup<'_> {
 
     /// An upper bound of the k-th best distance from a sample of the candidates, before any
     /// ordering: the first pass's bounds of every `stride`-th candidate pick the most promising
-    /// few, whose diagonal paths' costs (the diagonal lies in every band) bound their cDTWs,
-    /// and so the k-th best, from above. Infinity when too few.
+    /// few, whose distances bound the k-th best from above. Infinity when too few.
     fn sampled_upper(&self, pass: &FirstPass, candidates: &[usize], k: usize) -> f64 {
         let curves = self.index.curve_names.len();
-        let stride = (candidates.len() / 1024).max(1);
+        let stride = (candidates.len() / 4096).max(1);
         let mut scratch = vec![0.0; curves];
         let mut sample: Vec<(f64, usize)> = candidates
             .iter()
@@ -216,13 +244,18 @@ impl Setup<'_> {
             })
             .collect();
         sample.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut uppers: Vec<f64> = sample
+        let mut uppers: Vec<f64> = Vec::with_capacity(4 * k);
+        for m in sample
             .iter()
             .take(4 * k)
             .filter_map(|&(_, c)| self.index.motions.get(c))
-            .map(|m| self.diagonal_cost(m))
-            .collect();
-        uppers.sort_by(f64::total_cmp);
+        {
+            let threshold = uppers.get(k - 1).copied().unwrap_or(f64::INFINITY);
+            if let Some(d) = self.distance(m, threshold) {
+                uppers.push(d);
+                uppers.sort_by(f64::total_cmp);
+            }
+        }
         // The scan's sums round differently from this one's: leave room.
         uppers
             .get(k - 1)
@@ -505,6 +538,9 @@ impl Best {
     }
 }
 
+/// Candidates per block of the ordered scan's first pass.
+const FIRST_PASS_BLOCK: usize = 2048;
+
 fn thread_count(requested: usize) -> usize {
     if requested > 0 {
         return requested;
@@ -583,6 +619,20 @@ pub fn scan(
                 .curves
                 .iter()
                 .map(|c| TimeLevels::new(&c.values, index.params.band(), options.cost))
+                .collect()
+        } else {
+            Vec::new()
+        },
+        segments: if options.bound == BoundMode::Cascade && index.first_pass().step > 0.0 {
+            let pass = index.first_pass();
+            query
+                .curves
+                .iter()
+                .map(|c| {
+                    [SUMMARY, SEGMENT].map(|width| {
+                        SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
+                    })
+                })
                 .collect()
         } else {
             Vec::new()
@@ -785,6 +835,36 @@ fn paper_scan(
     false
 }
 
+/// Computes candidate `c`'s distance, abandoning past `threshold`, and offers it to `best`.
+fn decide(
+    setup: &Setup<'_>,
+    best: &Best,
+    c: usize,
+    candidate: &MotionFeatures,
+    lower: f64,
+    threshold: f64,
+) -> Outcome {
+    match setup.distance(candidate, threshold) {
+        Some(d) => {
+            best.offer(Match {
+                motion: c,
+                distance: d,
+                lower_bound: lower,
+            });
+            Outcome {
+                stage: Stage::Computed,
+                lower_bound: lower,
+                distance: Some(d),
+            }
+        }
+        None => Outcome {
+            stage: Stage::Abandoned,
+            lower_bound: lower,
+            distance: None,
+        },
+    }
+}
+
 /// The exact scan in increasing bound order.
 fn ordered_scan(
     setup: &Setup<'_>,
@@ -801,52 +881,96 @@ fn ordered_scan(
     // Candidates whose first-pass bound reaches a known upper bound of the answer need no
     // more of it, and no place in the order.
     let stop_at = match (pass, setup.options.kind) {
-        (Some(pass), QueryKind::Nearest(k)) => setup.sampled_upper(pass, candidates, k),
+        // The cascade finds its own as it goes (below).
+        (Some(pass), QueryKind::Nearest(k)) if setup.options.bound == BoundMode::Kim => {
+            setup.sampled_upper(pass, candidates, k)
+        }
+        (Some(_), QueryKind::Nearest(_)) => f64::INFINITY,
         (Some(_), QueryKind::Range) => setup.range_threshold,
         (None, _) => f64::INFINITY,
     };
     best.tighten_to(stop_at);
-    // Ordering bounds, per candidate and curve, in parallel.
+    // Ordering bounds, per candidate and curve, in parallel, a block of candidates at a time.
+    // For the cascade's k nearest, the most promising candidate of each block is computed at
+    // once: its distance lowers the threshold that the later blocks' first pass stops at.
+    let early_exact = setup.options.bound == BoundMode::Cascade
+        && pass.is_some()
+        && matches!(setup.options.kind, QueryKind::Nearest(_));
+    let block = FIRST_PASS_BLOCK;
     let mut bounds = vec![0.0; candidates.len() * k];
+    let early: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
     {
-        let rows: Vec<(usize, &mut [f64])> = candidates
-            .iter()
-            .copied()
-            .zip(bounds.chunks_mut(k.max(1)))
-            .collect();
-        let threads = thread_count(setup.options.threads);
-        let per = rows.len().div_ceil(threads).max(1);
-        let mut rows = rows;
+        let blocks = Mutex::new(bounds.chunks_mut((block * k).max(1)).enumerate());
         std::thread::scope(|s| {
-            while !rows.is_empty() {
-                let take = per.min(rows.len());
-                let part: Vec<(usize, &mut [f64])> = rows.drain(..take).collect();
-                s.spawn(move || {
-                    for (c, out) in part {
-                        match pass {
-                            Some(pass) => setup.first_pass_bounds(pass, c, out, stop_at),
-                            None => {
-                                if let Some(f) = motions.get(c) {
-                                    setup.ordering_bounds(f, out);
+            for _ in 0..thread_count(setup.options.threads) {
+                s.spawn(|| {
+                    loop {
+                        let next = blocks.lock().ok().and_then(|mut b| b.next());
+                        let Some((b, out)) = next else { break };
+                        let stop = best.threshold();
+                        let mut most: Option<(f64, usize)> = None;
+                        for (i, out) in out.chunks_mut(k.max(1)).enumerate() {
+                            let slot = b * block + i;
+                            let Some(&c) = candidates.get(slot) else {
+                                break;
+                            };
+                            match pass {
+                                Some(pass) => setup.first_pass_bounds(pass, c, out, stop),
+                                None => {
+                                    if let Some(f) = motions.get(c) {
+                                        setup.ordering_bounds(f, out);
+                                    }
                                 }
                             }
+                            if early_exact {
+                                let total: f64 =
+                                    out.iter().zip(&setup.weights).map(|(x, w)| x * w).sum();
+                                if most.is_none_or(|(t, _)| total < t) {
+                                    most = Some((total, slot));
+                                }
+                            }
+                        }
+                        let Some((total, slot)) = most else { continue };
+                        let threshold = best.threshold();
+                        let Some(&c) = candidates.get(slot) else {
+                            continue;
+                        };
+                        if setup.prunes(total, threshold) || cancel.load(Ordering::Relaxed) {
+                            continue;
+                        }
+                        let Some(candidate) = motions.get(c) else {
+                            continue;
+                        };
+                        let outcome = decide(setup, best, c, candidate, total, threshold);
+                        if let Ok(mut e) = early.lock() {
+                            e.push((slot, outcome));
                         }
                     }
                 });
             }
         });
     }
+    let early = early.into_inner().unwrap_or_default();
+    let stop_at = best.threshold();
     let totals: Vec<f64> = bounds
         .chunks(k.max(1))
         .map(|b| b.iter().zip(&setup.weights).map(|(x, w)| x * w).sum())
         .collect();
     // Sorting (bound, slot) pairs keeps the keys beside the slots (no lookups while sorting);
     // ties keep the library's order.
+    let mut done_early = vec![false; candidates.len()];
+    for &(slot, _) in &early {
+        if let Some(d) = done_early.get_mut(slot) {
+            *d = true;
+        }
+    }
     let mut keyed: Vec<(f64, usize)> = totals
         .iter()
         .copied()
         .zip(0..)
-        .filter(|&(total, _)| !setup.prunes(total, stop_at))
+        .filter(|&(total, slot)| {
+            !setup.prunes(total, stop_at) && !done_early.get(slot).copied().unwrap_or(false)
+        })
         .collect();
     keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let order: Vec<usize> = keyed.into_iter().map(|(_, slot)| slot).collect();
@@ -857,6 +981,11 @@ fn ordered_scan(
                 lower_bound: totals[slot],
                 distance: None,
             };
+        }
+    }
+    for &(slot, outcome) in &early {
+        if let Some(o) = candidates.get(slot).and_then(|&c| outcomes.get_mut(c)) {
+            *o = outcome;
         }
     }
     // An upper bound to start from: the diagonal path lies in every band, so its cost bounds
@@ -921,25 +1050,7 @@ fn ordered_scan(
                             continue;
                         }
                     }
-                    let outcome = match setup.distance(candidate, threshold) {
-                        Some(d) => {
-                            best.offer(Match {
-                                motion: c,
-                                distance: d,
-                                lower_bound: lower,
-                            });
-                            Outcome {
-                                stage: Stage::Computed,
-                                lower_bound: lower,
-                                distance: Some(d),
-                            }
-                        }
-                        None => Outcome {
-                            stage: Stage::Abandoned,
-                            lower_bound: lower,
-                            distance: None,
-                        },
-                    };
+                    let outcome = decide(setup, best, c, candidate, lower, threshold);
                     local.push((c, outcome));
                     let n = visited.fetch_add(1, Ordering::Relaxed) + 1;
                     if n.is_multiple_of(16) {
