@@ -146,6 +146,13 @@ proptest! {
                 prop_assert!(bound <= d * (1.0 + 1e-12) + 1e-300, "width {width}: {bound} > cDTW {d}");
                 bounds.push(bound);
             }
+            // The candidate's values in steps against the query's envelope: below LB_Keogh
+            // with the envelope on the query.
+            let steps = mocurve::search::bounds::EnvelopeSteps::new(&env_a, pass.origin, pass.step);
+            let on_query = mocurve::search::bounds::lb_keogh_steps(&pass.values, &steps, cost);
+            let exact = lb_keogh(&env_a, &b, cost, f64::INFINITY);
+            prop_assert!(on_query <= exact * (1.0 + 1e-12) + 1e-300, "{on_query} > {exact}");
+            prop_assert!(on_query + 2.0 * pass.step * a.len() as f64 * if cost == CostMode::Squared { 1.0 + exact.sqrt() * 2.0 } else { 1.0 } >= exact, "{on_query} << {exact}");
             // Finer segments bound at least as tightly, up to the steps' rounding.
             prop_assert!(bounds[0] + 2.0 * pass.step * a.len() as f64 >= bounds[1], "{bounds:?}");
         }

@@ -336,3 +336,67 @@ pub fn lb_segment_means(
     };
     eq.max(ec) * scale
 }
+
+/// An envelope in the steps of a quantised table, rounded outwards past the rounding error,
+/// for [`lb_keogh_steps`]: the query's side, built once per query.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EnvelopeSteps {
+    pub upper: Vec<f64>,
+    pub lower: Vec<f64>,
+    pub step: f64,
+}
+
+impl EnvelopeSteps {
+    pub fn new(envelope: &Envelope, origin: f64, step: f64) -> Self {
+        let steps = |v: &[f64], side: f64| -> Vec<f64> {
+            v.iter()
+                .map(|&x| (x - origin) / step + side * steps_error(x, origin, step))
+                .collect()
+        };
+        Self {
+            upper: steps(&envelope.upper, 1.0),
+            lower: steps(&envelope.lower, -1.0),
+            step,
+        }
+    }
+}
+
+/// LB_Keogh (SPEC §4) with the envelope on the query, of a candidate's values stored in steps
+/// rounded down (each value lies within one step above its stored one): every term is at most
+/// the exact one, so this stays below LB_Keogh and cDTW.
+#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+pub fn lb_keogh_steps(values: &[u16], envelope: &EnvelopeSteps, cost: CostMode) -> f64 {
+    let squared = cost == CostMode::Squared;
+    let n = values
+        .len()
+        .min(envelope.upper.len())
+        .min(envelope.lower.len());
+    let (v, hi, lo) = (&values[..n], &envelope.upper[..n], &envelope.lower[..n]);
+    let mut acc = [0.0f64; 8];
+    let term = |x: u16, hi: f64, lo: f64| {
+        let down = f64::from(x);
+        let d = positive(down - hi) + positive(lo - (down + 1.0 + 1e-5));
+        if squared { d * d } else { d }
+    };
+    let (vc, hc, lc) = (v.chunks_exact(8), hi.chunks_exact(8), lo.chunks_exact(8));
+    let mut rest = 0.0;
+    for ((&x, &h), &l) in vc
+        .remainder()
+        .iter()
+        .zip(hc.remainder())
+        .zip(lc.remainder())
+    {
+        rest += term(x, h, l);
+    }
+    for ((xs, hs), ls) in vc.zip(hc).zip(lc) {
+        for (a, ((&x, &h), &l)) in acc.iter_mut().zip(xs.iter().zip(hs).zip(ls)) {
+            *a += term(x, h, l);
+        }
+    }
+    let sum = acc.iter().sum::<f64>() + rest;
+    if squared {
+        sum * envelope.step * envelope.step
+    } else {
+        sum * envelope.step
+    }
+}

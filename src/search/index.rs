@@ -138,6 +138,12 @@ pub struct FirstPass {
     pub summary_mean: Vec<u16>,
     pub summary_upper: Vec<u16>,
     pub summary_lower: Vec<u16>,
+    /// Every curve's values in steps rounded down, [motion][curve][sample], for LB_Keogh with
+    /// the envelope on the query ([`super::bounds::lb_keogh_steps`]): a quarter of the bytes
+    /// of the f64 curves, side by side.
+    pub values: Vec<u16>,
+    /// Samples per curve.
+    pub length: usize,
     pub origin: f64,
     /// Zero when the values do not fit (not finite): the segment bound is then left out.
     pub step: f64,
@@ -189,8 +195,18 @@ impl FirstPass {
             summary_mean: Vec::with_capacity(summary_cells),
             summary_upper: Vec::with_capacity(summary_cells),
             summary_lower: Vec::with_capacity(summary_cells),
+            values: Vec::with_capacity(if step > 0.0 {
+                motions.len() * curves * length
+            } else {
+                0
+            }),
+            length,
             origin,
             step,
+        };
+        let down = |x: f64| -> u16 {
+            let t = (x - origin) / step - 1e-6 - super::bounds::steps_error(x, origin, step);
+            t.floor().clamp(0.0, f64::from(u16::MAX)) as u16
         };
         // In steps, rounded outwards past the rounding error of the means and the conversion.
         let steps = |v: &[f64], up: bool, width: usize| -> Vec<u16> {
@@ -229,6 +245,9 @@ impl FirstPass {
                         .extend(std::iter::repeat_n(u16::MAX, summary_segments));
                     pass.summary_lower
                         .extend(std::iter::repeat_n(0, summary_segments));
+                    if step > 0.0 {
+                        pass.values.extend(std::iter::repeat_n(0, length));
+                    }
                     continue;
                 };
                 pass.ends
@@ -242,6 +261,9 @@ impl FirstPass {
                     .extend(steps(&c.envelope.upper, true, SUMMARY));
                 pass.summary_lower
                     .extend(steps(&c.envelope.lower, false, SUMMARY));
+                if step > 0.0 {
+                    pass.values.extend(c.values.iter().map(|&x| down(x)));
+                }
             }
         }
         pass
@@ -254,7 +276,8 @@ impl FirstPass {
                 + self.lower.capacity()
                 + self.summary_mean.capacity()
                 + self.summary_upper.capacity()
-                + self.summary_lower.capacity())
+                + self.summary_lower.capacity()
+                + self.values.capacity())
     }
 }
 

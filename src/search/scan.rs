@@ -11,8 +11,8 @@
 //! drop true answers; its results are labelled approximate.
 
 use super::bounds::{
-    SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
-    lb_segment_means,
+    EnvelopeSteps, SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper,
+    lb_keogh_steps, lb_kim, lb_segment_means,
 };
 use super::dtw::{LANES, Tails, cdtw, cdtw_lanes, cdtw_sum, dependent_cdtw};
 use super::index::{FirstPass, SEGMENT, SUMMARY};
@@ -147,6 +147,8 @@ struct Setup<'a> {
     /// The query's segment means, one per curve, over segments of [`SUMMARY`] and of
     /// [`SEGMENT`] samples (cascade only).
     segments: Vec<[SegmentMeans; 2]>,
+    /// The query's envelopes in the table's steps, one per curve (cascade only).
+    envelope_steps: Vec<EnvelopeSteps>,
 }
 
 impl Setup<'_> {
@@ -285,20 +287,50 @@ impl Setup<'_> {
         }
     }
 
-    /// The cascade's second stage: LB_Keogh in full (both ways), then for costs with a time term
-    /// the levelled time-aware bound (SPEC §4, [`TimeLevels`]) with the envelope on the query,
-    /// raising `bounds` in place and stopping as soon as the total reaches the threshold.
-    /// Returns false when it does.
-    fn tighten(&self, candidate: &MotionFeatures, bounds: &mut [f64], threshold: f64) -> bool {
+    /// The cascade's second stage, for candidate `c_index`: LB_Keogh in full with the envelope
+    /// on the query, for costs with a time term the levelled time-aware bound (SPEC §4,
+    /// [`TimeLevels`]), then LB_Keogh with the envelope on the candidate, raising `bounds` in
+    /// place and stopping as soon as the total reaches the threshold. Returns false when it
+    /// does.
+    fn tighten(
+        &self,
+        c_index: usize,
+        candidate: &MotionFeatures,
+        bounds: &mut [f64],
+        threshold: f64,
+    ) -> bool {
         let cost = self.options.cost;
+        let pass = (!self.envelope_steps.is_empty()).then(|| self.index.first_pass());
         let mut total: f64 = bounds.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
-        // LB_Keogh in full: first with the envelope on the query (it is in cache; only the
-        // candidate's values are read), then on the candidate (its envelopes are read only for
-        // the candidates that survive the first). Curves go in decreasing order of their first
-        // bounds, which tend to rise most, and each stops as soon as it alone settles the total.
+        // Curves go in decreasing order of their first bounds, which tend to rise most, and
+        // each bound stops as soon as it alone settles the total.
         let mut curves: Vec<usize> = (0..bounds.len()).collect();
         curves.sort_unstable_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
-        for envelope_on_query in [true, false] {
+        #[derive(Clone, Copy, PartialEq)]
+        enum Bound {
+            /// LB_Keogh with the envelope on the query: it is in cache, and only the
+            /// candidate's values are read (from the table's steps when there is one).
+            OnQuery,
+            /// The levelled time-aware bound (O(m log r)), never below `OnQuery`.
+            TimeAware,
+            /// LB_Keogh with the envelope on the candidate: its envelopes are read only for
+            /// the candidates that survive the others.
+            OnCandidate,
+        }
+        let time_aware =
+            !self.levels.is_empty() && cost.time_weight() > 0.0 && !self.options.dependent;
+        // With a time cost the time-aware bound comes second: at 100,000 motions it settles
+        // most candidates that LB_Keogh on the query does not, and going there before
+        // LB_Keogh on the candidate made queries about a quarter faster (measured in one run,
+        // alternating both orders query by query).
+        let order: &[Bound] = if time_aware {
+            &[Bound::OnQuery, Bound::TimeAware, Bound::OnCandidate]
+        } else {
+            &[Bound::OnQuery, Bound::OnCandidate]
+        };
+        let n = self.index.params.length;
+        let mut scratch = Vec::new();
+        for &kind in order {
             for &k in &curves {
                 let (Some(q), Some(c), Some(bound)) = (
                     self.query.curves.get(k),
@@ -308,15 +340,28 @@ impl Setup<'_> {
                     continue;
                 };
                 let w = self.weights.get(k).copied().unwrap_or(1.0);
-                let enough = if w > 0.0 {
-                    *bound + (threshold - total) / w
-                } else {
-                    f64::INFINITY
-                };
-                let b = if envelope_on_query {
-                    lb_keogh(&q.envelope, &c.values, cost, enough)
-                } else {
-                    lb_keogh(&c.envelope, &q.values, cost, enough)
+                if w == 0.0 {
+                    continue;
+                }
+                let enough = *bound + (threshold - total) / w;
+                let b = match kind {
+                    Bound::OnQuery => {
+                        let at = (c_index * self.index.curve_names.len() + k) * n;
+                        match (
+                            pass.and_then(|p| p.values.get(at..at + n)),
+                            self.envelope_steps.get(k),
+                        ) {
+                            (Some(values), Some(envelope)) => {
+                                lb_keogh_steps(values, envelope, cost)
+                            }
+                            _ => lb_keogh(&q.envelope, &c.values, cost, enough),
+                        }
+                    }
+                    Bound::TimeAware => match self.levels.get(k) {
+                        Some(levels) => levels.bound(&c.values, cost, &mut scratch),
+                        None => 0.0,
+                    },
+                    Bound::OnCandidate => lb_keogh(&c.envelope, &q.values, cost, enough),
                 };
                 if b > *bound {
                     total += w * (b - *bound);
@@ -325,29 +370,6 @@ impl Setup<'_> {
                 if self.prunes(total, threshold) {
                     return false;
                 }
-            }
-        }
-        if cost.time_weight() == 0.0 || self.options.dependent {
-            return true;
-        }
-        let mut scratch = Vec::new();
-        // The levelled time-aware bound (O(m log r)). The exact time-aware bound, O(m r), was
-        // measured to cost more than the cDTWs it saves on bandai1 (see the closing notes).
-        for (k, bound) in bounds.iter_mut().enumerate() {
-            let (Some(c), Some(levels)) = (candidate.curves.get(k), self.levels.get(k)) else {
-                continue;
-            };
-            let w = self.weights.get(k).copied().unwrap_or(1.0);
-            if w == 0.0 {
-                continue;
-            }
-            let b = levels.bound(&c.values, cost, &mut scratch);
-            if b > *bound {
-                total += w * (b - *bound);
-                *bound = b;
-            }
-            if self.prunes(total, threshold) {
-                return false;
             }
         }
         true
@@ -633,6 +655,16 @@ pub fn scan(
                         SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
                     })
                 })
+                .collect()
+        } else {
+            Vec::new()
+        },
+        envelope_steps: if options.bound == BoundMode::Cascade && index.first_pass().step > 0.0 {
+            let pass = index.first_pass();
+            query
+                .curves
+                .iter()
+                .map(|c| EnvelopeSteps::new(&c.envelope, pass.origin, pass.step))
                 .collect()
         } else {
             Vec::new()
@@ -1036,7 +1068,7 @@ fn ordered_scan(
                     }
                     let mut lower = total;
                     if cascade {
-                        let passed = setup.tighten(candidate, &mut own, threshold);
+                        let passed = setup.tighten(c, candidate, &mut own, threshold);
                         lower = own.iter().zip(&setup.weights).map(|(b, w)| b * w).sum();
                         if !passed {
                             local.push((
