@@ -24,7 +24,7 @@ pub fn table(r: &ScaleReport) -> String {
             r.motions, r.curves, r.length, r.epsilon
         ),
         format!(
-            "index build        {:.0} ms (generate + features, all cores)",
+            "index build        {:.0} ms (generate, features, first-pass table; all cores)",
             r.build_ms
         ),
         format!("curves+envelopes   {}", mib(r.curve_envelope_bytes)),

@@ -162,7 +162,10 @@ pub fn build_index(
         .filter_map(|i| variant(sources, i, config.seed, &variants))
         .map(|(curves, _)| MotionFeatures::from_resampled(&curves, &config.index))
         .collect();
-    Ok(SearchIndex::from_motions(config.index, names, motions))
+    let index = SearchIndex::from_motions(config.index, names, motions);
+    // The first-pass table is part of the build (else the first query would pay for it).
+    index.first_pass();
+    Ok(index)
 }
 
 /// The query variants: the same generator on another stream, so no query is in the index.

@@ -152,18 +152,23 @@ pub struct FirstPass {
 /// Steps of a quantised table: the lowest value and a power of two that spans the values in
 /// fewer than 65,000 steps (None when a value is not finite).
 fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for c in motions.iter().flat_map(|m| &m.curves) {
-        for &x in c
-            .values
-            .iter()
-            .chain(&c.envelope.upper)
-            .chain(&c.envelope.lower)
-        {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-    }
+    let (lo, hi) = motions
+        .par_iter()
+        .flat_map_iter(|m| &m.curves)
+        .map(|c| {
+            let all = c
+                .values
+                .iter()
+                .chain(&c.envelope.upper)
+                .chain(&c.envelope.lower);
+            all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            })
+        })
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
     if !(lo.is_finite() && hi.is_finite()) {
         return None;
     }
@@ -181,91 +186,110 @@ impl FirstPass {
     pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
         let segments = length.div_ceil(SEGMENT);
         let summary_segments = length.div_ceil(SUMMARY);
-        let cells = motions.len() * curves * segments;
-        let summary_cells = motions.len() * curves * summary_segments;
+        let n = motions.len();
         let (origin, step) = quantisation(motions).unwrap_or((0.0, 0.0));
         let mut pass = Self {
             curves,
             segments,
-            ends: Vec::with_capacity(motions.len() * curves * 2),
-            mean: Vec::with_capacity(cells),
-            upper: Vec::with_capacity(cells),
-            lower: Vec::with_capacity(cells),
+            ends: vec![f64::NAN; n * curves * 2],
+            mean: vec![0; n * curves * segments],
+            upper: vec![u16::MAX; n * curves * segments],
+            lower: vec![0; n * curves * segments],
             summary_segments,
-            summary_mean: Vec::with_capacity(summary_cells),
-            summary_upper: Vec::with_capacity(summary_cells),
-            summary_lower: Vec::with_capacity(summary_cells),
-            values: Vec::with_capacity(if step > 0.0 {
-                motions.len() * curves * length
-            } else {
-                0
-            }),
+            summary_mean: vec![0; n * curves * summary_segments],
+            summary_upper: vec![u16::MAX; n * curves * summary_segments],
+            summary_lower: vec![0; n * curves * summary_segments],
+            values: vec![0; n * curves * length],
             length,
             origin,
             step,
         };
-        let down = |x: f64| -> u16 {
-            let t = (x - origin) / step - 1e-6 - super::bounds::steps_error(x, origin, step);
-            t.floor().clamp(0.0, f64::from(u16::MAX)) as u16
-        };
-        // In steps, rounded outwards past the rounding error of the means and the conversion.
-        let steps = |v: &[f64], up: bool, width: usize| -> Vec<u16> {
-            let segments = length.div_ceil(width);
-            if step == 0.0 {
-                return vec![0; segments];
-            }
-            super::bounds::segment_means(v, width)
-                .into_iter()
-                .map(|x| {
-                    let t = (x - origin) / step;
-                    let margin = 1e-6 + super::bounds::steps_error(x, origin, step);
-                    let t = if up {
-                        (t + margin).ceil()
-                    } else {
-                        (t - margin).floor()
-                    };
-                    t.clamp(0.0, f64::from(u16::MAX)) as u16
-                })
-                .chain(std::iter::repeat(if up { u16::MAX } else { 0 }))
-                .take(segments)
-                .collect()
-        };
-        for motion in motions {
-            for k in 0..curves {
-                let c = motion.curves.get(k).filter(|c| c.values.len() == length);
-                let Some(c) = c else {
-                    // A motion with fewer curves: bounds of zero (never prunes).
-                    pass.ends.extend([f64::NAN, f64::NAN]);
-                    pass.mean.extend(std::iter::repeat_n(0, segments));
-                    pass.upper.extend(std::iter::repeat_n(u16::MAX, segments));
-                    pass.lower.extend(std::iter::repeat_n(0, segments));
-                    pass.summary_mean
-                        .extend(std::iter::repeat_n(0, summary_segments));
-                    pass.summary_upper
-                        .extend(std::iter::repeat_n(u16::MAX, summary_segments));
-                    pass.summary_lower
-                        .extend(std::iter::repeat_n(0, summary_segments));
-                    if step > 0.0 {
-                        pass.values.extend(std::iter::repeat_n(0, length));
+        if step == 0.0 {
+            // Values that do not fit: only LB_Kim's ends (the rest bounds nothing).
+            for (ends, motion) in pass.ends.chunks_mut(2 * curves.max(1)).zip(motions) {
+                for (e, c) in ends.chunks_mut(2).zip(&motion.curves) {
+                    if let ([first, last], Some(&f), Some(&l)) =
+                        (e, c.values.first(), c.values.last())
+                    {
+                        (*first, *last) = (f, l);
                     }
-                    continue;
-                };
-                pass.ends
-                    .push(c.values.first().copied().unwrap_or(f64::NAN));
-                pass.ends.push(c.values.last().copied().unwrap_or(f64::NAN));
-                pass.mean.extend(steps(&c.values, false, SEGMENT));
-                pass.upper.extend(steps(&c.envelope.upper, true, SEGMENT));
-                pass.lower.extend(steps(&c.envelope.lower, false, SEGMENT));
-                pass.summary_mean.extend(steps(&c.values, false, SUMMARY));
-                pass.summary_upper
-                    .extend(steps(&c.envelope.upper, true, SUMMARY));
-                pass.summary_lower
-                    .extend(steps(&c.envelope.lower, false, SUMMARY));
-                if step > 0.0 {
-                    pass.values.extend(c.values.iter().map(|&x| down(x)));
                 }
             }
+            return pass;
         }
+        // In steps, rounded outwards past the rounding error of the means and the conversion.
+        // A power of two: multiplying by its inverse is exact.
+        let per_step = 1.0 / step;
+        let to_steps = |x: f64, up: bool| -> u16 {
+            let t = (x - origin) * per_step;
+            let margin = 1e-6 + 8.0 * (x.abs() + origin.abs()) * f64::EPSILON * per_step + 1e-9;
+            // Casts truncate (and saturate): the floor of a non-negative number, without a
+            // call into libm.
+            if up {
+                let u = (t + margin).max(0.0);
+                let f = u as u16;
+                if f64::from(f) < u {
+                    f.saturating_add(1)
+                } else {
+                    f
+                }
+            } else {
+                (t - margin).max(0.0) as u16
+            }
+        };
+        let means = |out: &mut [u16], v: &[f64], width: usize, up: bool| {
+            for (o, chunk) in out.iter_mut().zip(v.chunks(width)) {
+                *o = to_steps(chunk.iter().sum::<f64>() / chunk.len() as f64, up);
+            }
+        };
+        let c = curves.max(1);
+        let rows = motions
+            .par_iter()
+            .zip(pass.ends.par_chunks_mut(2 * c))
+            .zip(pass.mean.par_chunks_mut(c * segments))
+            .zip(pass.upper.par_chunks_mut(c * segments))
+            .zip(pass.lower.par_chunks_mut(c * segments))
+            .zip(pass.summary_mean.par_chunks_mut(c * summary_segments))
+            .zip(pass.summary_upper.par_chunks_mut(c * summary_segments))
+            .zip(pass.summary_lower.par_chunks_mut(c * summary_segments))
+            .zip(pass.values.par_chunks_mut(c * length));
+        rows.for_each(
+            |((((((((motion, ends), mean), upper), lower), s_mean), s_upper), s_lower), values)| {
+                for k in 0..curves {
+                    // A motion with fewer curves keeps bounds of zero (never prunes).
+                    let Some(curve) = motion.curves.get(k).filter(|c| c.values.len() == length)
+                    else {
+                        continue;
+                    };
+                    let (v, env) = (&curve.values, &curve.envelope);
+                    let fine = k * segments..(k + 1) * segments;
+                    let coarse = k * summary_segments..(k + 1) * summary_segments;
+                    if let (Some(e), Some(&first), Some(&last)) =
+                        (ends.get_mut(2 * k..2 * k + 2), v.first(), v.last())
+                    {
+                        e.copy_from_slice(&[first, last]);
+                    }
+                    let parts = [
+                        (mean.get_mut(fine.clone()), v, SEGMENT, false),
+                        (upper.get_mut(fine.clone()), &env.upper, SEGMENT, true),
+                        (lower.get_mut(fine), &env.lower, SEGMENT, false),
+                        (s_mean.get_mut(coarse.clone()), v, SUMMARY, false),
+                        (s_upper.get_mut(coarse.clone()), &env.upper, SUMMARY, true),
+                        (s_lower.get_mut(coarse), &env.lower, SUMMARY, false),
+                    ];
+                    for (out, source, width, up) in parts {
+                        if let Some(out) = out {
+                            means(out, source, width, up);
+                        }
+                    }
+                    if let Some(out) = values.get_mut(k * length..(k + 1) * length) {
+                        for (o, &x) in out.iter_mut().zip(v) {
+                            *o = to_steps(x, false);
+                        }
+                    }
+                }
+            },
+        );
         pass
     }
 
