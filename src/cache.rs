@@ -265,6 +265,17 @@ impl FeatureCache {
         options: &LoadOptions,
         params: IndexParams,
     ) -> Result<CachedLibrary, SearchError> {
+        self.open_with_progress(library, options, params, &|_, _| {})
+    }
+
+    /// [`FeatureCache::open`], calling `progress(parsed, to_parse)` after each file it parses.
+    pub fn open_with_progress(
+        &self,
+        library: &Path,
+        options: &LoadOptions,
+        params: IndexParams,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<CachedLibrary, SearchError> {
         params.validate()?;
         let file = self.file_for(library);
         let option_text = format!("{options:?}");
@@ -338,6 +349,7 @@ impl FeatureCache {
             .iter()
             .filter(|p| matches!(p, Plan::Parse(..)))
             .count();
+        let done = std::sync::atomic::AtomicUsize::new(0);
         let results: Vec<Result<Entry, (PathBuf, u64, u64, LoadError)>> = plans
             .into_par_iter()
             .filter_map(|plan| match plan {
@@ -345,19 +357,21 @@ impl FeatureCache {
                 Plan::KnownFailure(path, size, modified, error) => {
                     Some(Err((path, size, modified, error)))
                 }
-                Plan::Parse(path, size, modified) => Some(
-                    load_clip(&path, options)
-                        .map(|clip| Entry {
-                            path: path.clone(),
-                            size,
-                            modified_ns: modified,
-                            frames: clip.motion.frame_count(),
-                            frame_time_secs: clip.motion.frame_time_secs,
-                            curves: clip.curves,
-                            features: None,
-                        })
-                        .map_err(|e| (path, size, modified, e)),
-                ),
+                Plan::Parse(path, size, modified) => Some({
+                    let clip = load_clip(&path, options);
+                    let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    progress(n, parsed);
+                    clip.map(|clip| Entry {
+                        path: path.clone(),
+                        size,
+                        modified_ns: modified,
+                        frames: clip.motion.frame_count(),
+                        frame_time_secs: clip.motion.frame_time_secs,
+                        curves: clip.curves,
+                        features: None,
+                    })
+                    .map_err(|e| (path, size, modified, e))
+                }),
             })
             .collect();
         let mut entries = Vec::new();

@@ -19,6 +19,12 @@ struct Args {
     /// Open this file or folder in the explorer instead of the last library or the demo.
     #[arg(long, value_name = "PATH")]
     open: Option<PathBuf>,
+    /// Where the explorer keeps libraries' feature indexes (default: the user's cache folder).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+    /// Open folders without the feature index (parse every file at every open).
+    #[arg(long, conflicts_with = "cache_dir")]
+    no_cache: bool,
 }
 
 #[derive(Subcommand)]
@@ -28,6 +34,12 @@ enum Command {
         /// A motion file or folder to open instead of the last library or the demo.
         #[arg(long, value_name = "PATH")]
         open: Option<PathBuf>,
+        /// Where libraries' feature indexes live (default: the user's cache folder).
+        #[arg(long, value_name = "DIR")]
+        cache_dir: Option<PathBuf>,
+        /// Open folders without the feature index (parse every file at every open).
+        #[arg(long, conflicts_with = "cache_dir")]
+        no_cache: bool,
     },
     /// Reproduce the paper's experiments (figures 13-15, false dismissals) on sets built from
     /// the clips of DIR; writes CSV, SVG charts and report.md.
@@ -298,9 +310,24 @@ fn usage(error: impl std::fmt::Display) -> ExitCode {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let command = args.command.unwrap_or(Command::Gui { open: args.open });
+    let command = args.command.unwrap_or(Command::Gui {
+        open: args.open,
+        cache_dir: args.cache_dir,
+        no_cache: args.no_cache,
+    });
     match command {
-        Command::Gui { open } => gui(open),
+        Command::Gui {
+            open,
+            cache_dir,
+            no_cache,
+        } => gui(
+            open,
+            if no_cache {
+                None
+            } else {
+                cache_dir.or_else(mocurve::cache::FeatureCache::default_dir)
+            },
+        ),
         Command::Experiment {
             dir,
             out,
@@ -580,8 +607,8 @@ fn main() -> ExitCode {
 }
 
 #[cfg(feature = "gui")]
-fn gui(open: Option<PathBuf>) -> ExitCode {
-    match mocurve::app::run(open) {
+fn gui(open: Option<PathBuf>, cache_dir: Option<PathBuf>) -> ExitCode {
+    match mocurve::app::run(open, cache_dir) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("mocurve: {error}");
@@ -591,6 +618,6 @@ fn gui(open: Option<PathBuf>) -> ExitCode {
 }
 
 #[cfg(not(feature = "gui"))]
-fn gui(_open: Option<PathBuf>) -> ExitCode {
+fn gui(_open: Option<PathBuf>, _cache_dir: Option<PathBuf>) -> ExitCode {
     usage("this build has no explorer (built without the `gui` feature); see `mocurve --help`")
 }

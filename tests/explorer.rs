@@ -48,8 +48,9 @@ fn motion_index(harness: &Harness<'static, Explorer>, name: &str) -> usize {
     let library = harness.state().library.as_ref().unwrap();
     library
         .clips
+        .infos()
         .iter()
-        .position(|c| c.file_name() == name)
+        .position(|c| c.name == name)
         .unwrap()
 }
 
@@ -152,7 +153,7 @@ fn a_query_ranks_matches_as_the_engine_does() {
     assert_eq!(ui_order, engine_order);
     // The list shows them, ranked, and the nearest are walks.
     for m in &engine.matches {
-        let name = library.clips[m.motion].file_name();
+        let name = library.clips.info(m.motion).unwrap().name.clone();
         // The library list is filtered to the query's name: what shows is the match list.
         assert!(
             harness.query_all_by_label(&name).count() >= 1,
@@ -160,16 +161,21 @@ fn a_query_ranks_matches_as_the_engine_does() {
         );
     }
     assert_eq!(
-        library.clips[engine_order[0]].label.as_deref(),
+        library
+            .clips
+            .info(engine_order[0])
+            .unwrap()
+            .label
+            .as_deref(),
         Some("walk")
     );
     harness.get_by_label_contains("Exact: the same answer");
     // The first match of another action: its curves leave the query's envelope.
     let other = *engine_order
         .iter()
-        .find(|&&m| library.clips[m].label.as_deref() != Some("walk"))
+        .find(|&&m| library.clips.info(m).unwrap().label.as_deref() != Some("walk"))
         .unwrap();
-    let other_name = library.clips[other].file_name();
+    let other_name = library.clips.info(other).unwrap().name.clone();
     mask_timings(&mut harness);
     harness.snapshot("explorer_matches");
     // Clicking a match opens the comparison: the outlier area is LB_Keogh_Lowe (paper form).
@@ -363,7 +369,10 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), engine.matches.len());
     for (row, m) in rows.iter().zip(&engine.matches) {
-        assert!(row.contains(&library.clips[m.motion].file_name()), "{row}");
+        assert!(
+            row.contains(&library.clips.info(m.motion).unwrap().name.clone()),
+            "{row}"
+        );
     }
     let json: serde_json::Value = serde_json::from_str(
         &state
@@ -403,4 +412,94 @@ fn the_heading_option_adds_four_curves_and_reruns_the_query() {
     for name in mocurve::curve::heading::HEADING_NAMES {
         harness.get_by_role_and_label(Role::CheckBox, name);
     }
+}
+
+#[test]
+fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
+    let data = tempfile::tempdir().unwrap();
+    let names = [
+        "walk_normal_001.bvh",
+        "run_fast_001.bvh",
+        "bow_slow_001.bvh",
+        "kick_slow_001.bvh",
+    ];
+    common::write_demo_files(data.path(), &names);
+    let before: Vec<_> = std::fs::read_dir(data.path()).unwrap().collect();
+    let cache = tempfile::tempdir().unwrap();
+    let open = || {
+        let mut app = Explorer::new(Source::Path(data.path().to_path_buf()), Settings::default());
+        app.cache = Some(mocurve::cache::FeatureCache::new(cache.path()));
+        let mut harness = Harness::builder()
+            .with_size([1500.0, 950.0])
+            .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+        settle(&mut harness);
+        harness
+    };
+    // The first open parses every file and writes the index (in the cache folder only).
+    let first = open();
+    let report = first
+        .state()
+        .library
+        .as_ref()
+        .unwrap()
+        .report
+        .clone()
+        .unwrap();
+    assert_eq!((report.reused, report.parsed, report.written), (0, 4, true));
+    assert_eq!(
+        std::fs::read_dir(data.path()).unwrap().count(),
+        before.len()
+    );
+    assert_eq!(std::fs::read_dir(cache.path()).unwrap().count(), 1);
+    drop(first);
+    // The second reuses it: nothing parsed to list and search; only the shown clip is.
+    let mut harness = open();
+    let library = harness.state().library.as_ref().unwrap();
+    let report = library.report.clone().unwrap();
+    assert_eq!(
+        (report.reused, report.parsed, report.written),
+        (4, 0, false)
+    );
+    assert_eq!(library.clips.len(), 4);
+    assert_eq!(library.clips.parsed_count(), 1, "only the selected clip");
+    for name in names {
+        harness.get_by_role_and_label(Role::Button, name);
+    }
+    assert!(
+        harness.state().status.contains("4 reused, 0 parsed"),
+        "{}",
+        harness.state().status
+    );
+    // Its lazily parsed clip is the clip itself, and the query answers what the engine does.
+    let walk = motion_index(&harness, "walk_normal_001.bvh");
+    let parsed = harness
+        .state()
+        .library
+        .as_ref()
+        .unwrap()
+        .clips
+        .clip(walk)
+        .unwrap();
+    let fresh = mocurve::motion::load_clip(
+        &data.path().join("walk_normal_001.bvh"),
+        &mocurve::motion::LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(parsed.motion, fresh.motion);
+    assert_eq!(parsed.curves, fresh.curves);
+    select(&mut harness, "walk_normal_001.bvh");
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let state = harness.state();
+    let results = state.results.as_ref().expect("the query ran");
+    let library = state.library.as_ref().unwrap();
+    let index = SearchIndex::build(&library.curves, state.settings.params).unwrap();
+    let query = MotionFeatures::new(&library.curves[walk], &state.settings.params);
+    let options = state.settings.scan_options(vec![walk]);
+    let engine = scan(&index, &query, &options, &AtomicBool::new(false), &NoSink).unwrap();
+    let ids = |m: &[mocurve::search::Match]| m.iter().map(|m| m.motion).collect::<Vec<_>>();
+    assert_eq!(ids(&results.result.matches), ids(&engine.matches));
+    assert!(!results.result.matches.is_empty());
 }

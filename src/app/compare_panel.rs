@@ -164,9 +164,14 @@ fn show_inner(ui: &mut Ui, app: &mut Explorer) {
         app.compare_curve_auto = false;
     }
     let k = app.compare_curve.min(query.curve_count().saturating_sub(1));
-    let clips = std::sync::Arc::clone(&library.clips);
-    let query_clip = &clips[results.query.motion];
-    let match_clip = &clips[candidate];
+    let (Some(query_clip), Some(match_clip)) = (
+        library.clips.clip(results.query.motion),
+        library.clips.clip(candidate),
+    ) else {
+        ui.label("The query's or the match's file no longer parses.");
+        return;
+    };
+    let (query_clip, match_clip) = (query_clip.as_ref(), match_clip.as_ref());
     ui.horizontal(|ui| {
         ui.strong(format!(
             "Query {} against {}",

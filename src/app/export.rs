@@ -2,7 +2,7 @@
 //! --json`: query, params, matches, stats).
 
 use super::Results;
-use crate::motion::Clip;
+use super::clips::ClipInfo;
 use std::fmt::Write as _;
 
 /// An export format.
@@ -30,8 +30,8 @@ fn csv_field(text: &str) -> String {
 }
 
 /// The matches as text in `format`.
-pub fn render(results: &Results, clips: &[Clip], format: Format) -> String {
-    let name = |i: usize| clips.get(i).map_or_else(String::new, Clip::file_name);
+pub fn render(results: &Results, clips: &[ClipInfo], format: Format) -> String {
+    let name = |i: usize| clips.get(i).map_or_else(String::new, |c| c.name.clone());
     let label = |i: usize| {
         clips
             .get(i)

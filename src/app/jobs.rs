@@ -2,8 +2,10 @@
 //! with progress counters, cancellation and a result the UI picks up when it polls. The window
 //! never waits on either.
 
+use super::clips::{ClipInfo, Clips};
+use crate::cache::{CachedLibrary, FeatureCache, OpenReport};
 use crate::curve::BoneAngleCurves;
-use crate::motion::{Library, LoadOptions};
+use crate::motion::{Library, LoadFailure, LoadOptions};
 use crate::search::{
     IndexParams, MotionFeatures, ScanOptions, ScanResult, ScanSink, SearchError, SearchIndex, scan,
 };
@@ -56,40 +58,117 @@ impl Progress {
     }
 }
 
+/// A library as the explorer opens it.
+pub struct Opened {
+    pub clips: Clips,
+    /// Each clip's ten bone-angle curves.
+    pub curves: Vec<BoneAngleCurves>,
+    pub failures: Vec<LoadFailure>,
+    /// The search index from the feature index, at the parameters the open was given.
+    pub index: Option<SearchIndex>,
+    /// How the feature index was used (None when there is none).
+    pub report: Option<OpenReport>,
+}
+
+impl Opened {
+    /// A library whose clips are all parsed.
+    pub fn parsed(library: Library) -> Self {
+        let curves = library.clips.iter().map(|c| c.curves.clone()).collect();
+        Self {
+            clips: Clips::parsed(library.clips),
+            curves,
+            failures: library.failures,
+            index: None,
+            report: None,
+        }
+    }
+
+    /// A library opened through the feature index: listed and searchable at once, each clip
+    /// parsed when first shown.
+    pub fn cached(library: CachedLibrary, options: LoadOptions) -> Self {
+        let CachedLibrary {
+            entries,
+            labels,
+            failures,
+            index,
+            report,
+        } = library;
+        let mut infos = Vec::with_capacity(entries.len());
+        let mut curves = Vec::with_capacity(entries.len());
+        for (entry, label) in entries.into_iter().zip(labels) {
+            infos.push(ClipInfo {
+                name: entry
+                    .path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                path: Some(entry.path),
+                label,
+                frames: entry.frames,
+                frame_time_secs: entry.frame_time_secs,
+            });
+            curves.push(entry.curves);
+        }
+        Self {
+            clips: Clips::lazy(infos, options),
+            curves,
+            failures,
+            index: Some(index),
+            report: Some(report),
+        }
+    }
+}
+
 /// A library being loaded.
 pub struct LoadJob {
     pub source: Source,
     pub progress: Arc<Progress>,
-    receiver: mpsc::Receiver<Library>,
+    receiver: mpsc::Receiver<Opened>,
 }
 
 impl LoadJob {
-    /// Starts loading `source`; `wake` is called after each file (the UI repaints).
-    pub fn start(source: Source, wake: impl Fn() + Send + Sync + 'static) -> Self {
+    /// Starts loading `source`, through the feature index in `cache` when there is one (its
+    /// search features built at `params`); `wake` is called after each file (the UI repaints).
+    pub fn start(
+        source: Source,
+        cache: Option<FeatureCache>,
+        params: IndexParams,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Self {
         let progress = Arc::new(Progress::default());
         let (sender, receiver) = mpsc::channel();
         let job_source = source.clone();
         let job_progress = Arc::clone(&progress);
         std::thread::spawn(move || {
-            let library = match &job_source {
-                Source::Demo => {
-                    job_progress
-                        .total
-                        .store(crate::demo::FILES.len(), Ordering::Relaxed);
+            let options = LoadOptions::default();
+            let report = |done: usize, total: usize| {
+                job_progress.total.store(total, Ordering::Relaxed);
+                job_progress.done.store(done, Ordering::Relaxed);
+                wake();
+            };
+            let opened = match (&job_source, cache) {
+                (Source::Demo, _) => {
+                    let n = crate::demo::FILES.len();
+                    report(0, n);
                     let library = crate::demo::library();
-                    job_progress
-                        .done
-                        .store(crate::demo::FILES.len(), Ordering::Relaxed);
-                    library
+                    report(n, n);
+                    Opened::parsed(library)
                 }
-                Source::Path(path) => Library::load(path, &LoadOptions::default(), &|p| {
-                    job_progress.total.store(p.total, Ordering::Relaxed);
-                    job_progress.done.store(p.done, Ordering::Relaxed);
-                    wake();
-                }),
+                (Source::Path(path), Some(cache)) => {
+                    match cache.open_with_progress(path, &options, params, &report) {
+                        Ok(library) => Opened::cached(library, options),
+                        // Parameters the index cannot take: open without it.
+                        Err(_) => Opened::parsed(Library::load(path, &options, &|p| {
+                            report(p.done, p.total)
+                        })),
+                    }
+                }
+                (Source::Path(path), None) => {
+                    Opened::parsed(Library::load(path, &options, &|p| report(p.done, p.total)))
+                }
             };
             // The receiver is gone when a newer load replaced this one: nothing to do.
-            let _ = sender.send(library);
+            let _ = sender.send(opened);
             wake();
         });
         Self {
@@ -100,7 +179,7 @@ impl LoadJob {
     }
 
     /// The library, once loaded.
-    pub fn poll(&self) -> Option<Library> {
+    pub fn poll(&self) -> Option<Opened> {
         self.receiver.try_recv().ok()
     }
 }
@@ -180,12 +259,21 @@ impl QueryJob {
 
 fn run_query(request: QueryRequest, cancel: &AtomicBool, sink: &Sink) -> QueryDone {
     let started = Instant::now();
+    // An index is reused (or rebuilt from its resampled curves) only for the same motions and
+    // curves (the heading curves change the set).
+    let same_curves = |index: &SearchIndex| {
+        index.len() == request.curves.len()
+            && request
+                .curves
+                .first()
+                .is_none_or(|c| c.names() == index.curve_names.as_slice())
+    };
     let index = match request.index {
-        Some(index) if index.params == request.params && index.len() == request.curves.len() => {
-            Ok(index)
+        Some(index) if same_curves(&index) && index.params == request.params => Ok(index),
+        Some(index) if same_curves(&index) => {
+            index.rebuild(request.params, &request.curves).map(Arc::new)
         }
-        Some(index) => index.rebuild(request.params, &request.curves).map(Arc::new),
-        None => SearchIndex::build(&request.curves, request.params).map(Arc::new),
+        _ => SearchIndex::build(&request.curves, request.params).map(Arc::new),
     };
     let index_ms = started.elapsed().as_secs_f64() * 1e3;
     match index {

@@ -58,11 +58,13 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) -> Option<Action> {
     let needle = app.filter.to_lowercase();
     let shown: Vec<usize> = (0..library.clips.len())
         .filter(|&i| {
-            let clip = &library.clips[i];
+            let Some(clip) = library.clips.info(i) else {
+                return false;
+            };
             let label = clip.label.as_deref().unwrap_or("");
             (app.label_filter.is_empty() || label == app.label_filter)
                 && (needle.is_empty()
-                    || clip.file_name().to_lowercase().contains(&needle)
+                    || clip.name.to_lowercase().contains(&needle)
                     || label.to_lowercase().contains(&needle))
         })
         .collect();
@@ -87,20 +89,17 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) -> Option<Action> {
         .auto_shrink([false, false])
         .show_rows(ui, 36.0, shown.len(), |ui, rows| {
             for &i in &shown[rows] {
-                let clip = &library.clips[i];
-                let selected = app.selected == Some(i);
-                let name = clip.file_name();
-                let response = ui.selectable_label(selected, &name);
-                let fps = if clip.motion.frame_time_secs > 0.0 {
-                    1.0 / clip.motion.frame_time_secs
-                } else {
-                    0.0
+                let Some(clip) = library.clips.info(i) else {
+                    continue;
                 };
+                let selected = app.selected == Some(i);
+                let response = ui.selectable_label(selected, &clip.name);
                 ui.small(format!(
-                    "{} · {} frames · {fps:.0} fps · {:.1} s",
+                    "{} · {} frames · {:.0} fps · {:.1} s",
                     clip.label.as_deref().unwrap_or("no label"),
-                    clip.motion.frame_count(),
-                    clip.motion.duration_secs()
+                    clip.frames,
+                    clip.fps(),
+                    clip.duration_secs()
                 ));
                 if response.clicked() {
                     action = Some(Action::Select(i));

@@ -21,8 +21,8 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
     match &app.query {
         Some(q) => {
             let name = clips
-                .get(q.motion)
-                .map_or_else(String::new, |c| c.file_name());
+                .info(q.motion)
+                .map_or_else(String::new, |c| c.name.clone());
             ui.label(format!(
                 "Query: {name}, frames {}..{}",
                 q.frames.0, q.frames.1
@@ -114,13 +114,13 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                     }
                     ui.end_row();
                     for (rank, m) in results.result.matches.iter().enumerate() {
-                        let Some(clip) = clips.get(m.motion) else {
+                        let Some(clip) = clips.info(m.motion) else {
                             continue;
                         };
                         ui.label(format!("{}", rank + 1));
                         let selected = app.compare_with == Some(m.motion);
                         if ui
-                            .selectable_label(selected, clip.file_name())
+                            .selectable_label(selected, &clip.name)
                             .on_hover_text("Compare with the query")
                             .clicked()
                         {
@@ -147,7 +147,7 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                 .max_height(240.0)
                 .show(ui, |ui| {
                     for (i, o) in results.result.outcomes.iter().enumerate() {
-                        let name = clips.get(i).map_or_else(String::new, |c| c.file_name());
+                        let name = clips.info(i).map_or("", |c| c.name.as_str());
                         let distance = o.distance.map_or_else(|| "—".into(), |d| format!("{d:.1}"));
                         ui.small(format!(
                             "{name}: {} (bound {:.1}, distance {distance})",

@@ -6,6 +6,7 @@
 //! with egui_kittest; [`run`] wraps it in an eframe window with persistence and the native file
 //! dialogs (which tests never open: the UI only sets [`Explorer::dialog`]).
 
+pub mod clips;
 pub mod compare_panel;
 pub mod export;
 pub mod jobs;
@@ -15,13 +16,15 @@ pub mod motion_panel;
 pub mod params_panel;
 pub mod skeleton_view;
 
+use crate::cache::{FeatureCache, OpenReport};
 use crate::curve::BoneAngleCurves;
 use crate::curve::heading::with_heading;
-use crate::motion::{Clip, Library, LoadFailure};
+use crate::motion::LoadFailure;
 use crate::search::index::P1;
 use crate::search::{ScanResult, SearchIndex};
+use clips::Clips;
 use export::Format;
-use jobs::{LoadJob, QueryJob, QueryRequest, Source};
+use jobs::{LoadJob, Opened, QueryJob, QueryRequest, Source};
 use motion_panel::Player;
 pub use params_panel::Settings;
 use skeleton_view::Camera;
@@ -34,52 +37,65 @@ pub const DEBOUNCE_SECS: f64 = 0.25;
 /// A loaded library.
 pub struct Loaded {
     pub source: Source,
-    pub clips: Arc<Vec<Clip>>,
-    /// Each clip's curves (shared with query threads).
+    pub clips: Arc<Clips>,
+    /// Each clip's ten bone-angle curves.
+    base_curves: Arc<Vec<BoneAngleCurves>>,
+    /// The curves the search sees (shared with query threads): the base curves, or with the
+    /// heading curves after them.
     pub curves: Arc<Vec<BoneAngleCurves>>,
     pub failures: Vec<LoadFailure>,
     /// The distinct labels, sorted.
     pub labels: Vec<String>,
     /// Whether `curves` hold the heading curves after the ten bone angles.
     pub heading: bool,
+    /// How the feature index was used (None: opened without one).
+    pub report: Option<OpenReport>,
 }
 
 impl Loaded {
-    /// The curves the search sees: the bone angles, with the heading curves if asked.
-    fn set_heading(&mut self, heading: bool) {
-        if heading != self.heading {
-            let curves = self
-                .clips
-                .iter()
-                .map(|c| {
-                    if heading {
-                        with_heading(c)
-                    } else {
-                        c.curves.clone()
-                    }
-                })
-                .collect();
-            self.curves = Arc::new(curves);
-            self.heading = heading;
+    /// The curves the search sees: the bone angles, with the heading curves if asked (these
+    /// need every clip parsed). Fails, naming the file, when a clip no longer parses.
+    fn set_heading(&mut self, heading: bool) -> Result<(), String> {
+        if heading == self.heading {
+            return Ok(());
         }
+        if !heading {
+            self.curves = Arc::clone(&self.base_curves);
+            self.heading = false;
+            return Ok(());
+        }
+        let mut curves = Vec::with_capacity(self.clips.len());
+        for i in 0..self.clips.len() {
+            match self.clips.get(i) {
+                Some(Ok(clip)) => curves.push(with_heading(&clip)),
+                Some(Err(e)) => return Err(format!("No heading curves: {e}")),
+                None => return Err("No heading curves: a clip is missing".into()),
+            }
+        }
+        self.curves = Arc::new(curves);
+        self.heading = true;
+        Ok(())
     }
 
-    fn new(source: Source, library: Library) -> Self {
-        let mut labels: Vec<String> = library
+    fn new(source: Source, opened: Opened) -> Self {
+        let mut labels: Vec<String> = opened
             .clips
+            .infos()
             .iter()
             .filter_map(|c| c.label.clone())
             .collect();
         labels.sort();
         labels.dedup();
-        let curves = library.clips.iter().map(|c| c.curves.clone()).collect();
+        let curves = Arc::new(opened.curves);
         Self {
             source,
-            clips: Arc::new(library.clips),
-            curves: Arc::new(curves),
-            failures: library.failures,
+            clips: Arc::new(opened.clips),
+            base_curves: Arc::clone(&curves),
+            curves,
+            failures: opened.failures,
             labels,
             heading: false,
+            report: opened.report,
         }
     }
 }
@@ -160,6 +176,8 @@ pub struct Explorer {
     /// A dialog for the shell to open (taken by it).
     pub dialog: Option<DialogRequest>,
     pub status: String,
+    /// Where libraries' feature indexes live (None: folders are parsed in full at every open).
+    pub cache: Option<FeatureCache>,
 }
 
 impl Explorer {
@@ -198,6 +216,7 @@ impl Explorer {
             curves_plot_rect: None,
             dialog: None,
             status: String::new(),
+            cache: None,
         }
     }
 
@@ -218,16 +237,23 @@ impl Explorer {
     fn start_load(&mut self, source: Source, ctx: &egui::Context) {
         let wake = ctx.clone();
         self.status = format!("Opening {}", source.describe());
-        self.load_job = Some(LoadJob::start(source, move || wake.request_repaint()));
+        let params = self.settings.params;
+        self.load_job = Some(LoadJob::start(
+            source,
+            self.cache.clone(),
+            params,
+            move || wake.request_repaint(),
+        ));
     }
 
     fn poll_load(&mut self) {
         let Some(job) = &self.load_job else {
             return;
         };
-        let Some(library) = job.poll() else {
+        let Some(mut opened) = job.poll() else {
             return;
         };
+        let cached_index = opened.index.take();
         let source = job.source.clone();
         self.load_job = None;
         if let Some(job) = self.query_job.take() {
@@ -237,18 +263,33 @@ impl Explorer {
             Source::Path(p) => Some(p.clone()),
             Source::Demo => None,
         };
-        let mut loaded = Loaded::new(source, library);
-        loaded.set_heading(self.settings.heading);
+        let mut loaded = Loaded::new(source, opened);
+        let heading = loaded.set_heading(self.settings.heading);
         self.status = format!(
-            "Loaded {} motions from {}{}",
+            "Loaded {} motions from {}{}{}",
             loaded.clips.len(),
             loaded.source.describe(),
             if loaded.failures.is_empty() {
                 String::new()
             } else {
                 format!("; {} files failed", loaded.failures.len())
+            },
+            match &loaded.report {
+                Some(r) => format!(
+                    " (feature index: {} reused, {} parsed{})",
+                    r.reused,
+                    r.parsed,
+                    r.rebuilt
+                        .as_ref()
+                        .map_or(String::new(), |e| format!(", rebuilt: {e}"))
+                ),
+                None => String::new(),
             }
         );
+        if let Err(e) = heading {
+            self.settings.heading = false;
+            self.status = format!("{}. {e}", self.status);
+        }
         self.selected = None;
         let first = (!loaded.clips.is_empty()).then_some(0);
         self.library = Some(loaded);
@@ -260,7 +301,8 @@ impl Explorer {
         self.query = None;
         self.results = None;
         self.compare_with = None;
-        self.index = None;
+        // The feature index's search index serves the first query when nothing changed since.
+        self.index = cached_index.map(Arc::new);
         self.p1 = None;
         self.query_error = None;
         self.view = View::Motion;
@@ -284,10 +326,10 @@ impl Explorer {
         let (Some(library), Some(motion)) = (&self.library, self.selected) else {
             return;
         };
-        let Some(clip) = library.clips.get(motion) else {
+        let Some(info) = library.clips.info(motion) else {
             return;
         };
-        let frames = self.selection.unwrap_or((0, clip.motion.frame_count()));
+        let frames = self.selection.unwrap_or((0, info.frames));
         self.query = Some(QuerySpec { motion, frames });
         self.run_query();
     }
@@ -461,8 +503,8 @@ impl Explorer {
 
     fn frame_length(&self) -> Option<(usize, f64)> {
         let library = self.library.as_ref()?;
-        let clip = library.clips.get(self.selected?)?;
-        Some((clip.motion.frame_count(), clip.motion.frame_time_secs))
+        let info = library.clips.info(self.selected?)?;
+        Some((info.frames, info.frame_time_secs))
     }
 
     /// Draws the whole explorer into `ui` and does the frame's work.
@@ -510,7 +552,10 @@ impl Explorer {
                                     if let Some(library) = &mut self.library
                                         && library.heading != self.settings.heading
                                     {
-                                        library.set_heading(self.settings.heading);
+                                        if let Err(e) = library.set_heading(self.settings.heading) {
+                                            self.settings.heading = false;
+                                            self.status = e;
+                                        }
                                         self.index = None;
                                     }
                                 }
@@ -584,7 +629,7 @@ impl Explorer {
     pub fn export_text(&self, format: Format) -> Option<String> {
         let results = self.results.as_ref()?;
         let library = self.library.as_ref()?;
-        Some(export::render(results, &library.clips, format))
+        Some(export::render(results, library.clips.infos(), format))
     }
 }
 
@@ -679,8 +724,9 @@ impl eframe::App for Shell {
     }
 }
 
-/// Opens the explorer window on `open`, else the last library, else the embedded demo.
-pub fn run(open: Option<PathBuf>) -> anyhow::Result<()> {
+/// Opens the explorer's window on `open` (else the last library, else the demo), with the
+/// feature indexes of libraries in `cache_dir` (None: folders are parsed at every open).
+pub fn run(open: Option<PathBuf>, cache_dir: Option<PathBuf>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("mocurve")
@@ -701,8 +747,10 @@ pub fn run(open: Option<PathBuf>) -> anyhow::Result<()> {
                 (None, Some(last)) if last.exists() => Source::Path(last.clone()),
                 _ => Source::Demo,
             };
+            let mut explorer = Explorer::new(source, settings);
+            explorer.cache = cache_dir.map(FeatureCache::new);
             Ok(Box::new(Shell {
-                explorer: Explorer::new(source, settings),
+                explorer,
                 dialog: None,
             }))
         }),

@@ -74,10 +74,20 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         ui.label("Select a motion in the library.");
         return;
     };
-    let clips = std::sync::Arc::clone(&library.clips);
     let all_curves = std::sync::Arc::clone(&library.curves);
-    let clip = &clips[index];
-    let curves = &all_curves[index];
+    // Parsed on first use when the library came through the feature index.
+    let clip = match library.clips.get(index) {
+        Some(Ok(clip)) => clip,
+        Some(Err(e)) => {
+            ui.colored_label(ui.visuals().error_fg_color, e.to_string());
+            return;
+        }
+        None => return,
+    };
+    let clip = clip.as_ref();
+    let Some(curves) = all_curves.get(index) else {
+        return;
+    };
     let frames = clip.motion.frame_count();
     app.player.frame = app.player.frame.min(frames.saturating_sub(1));
     ui.horizontal(|ui| {
