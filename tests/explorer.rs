@@ -446,6 +446,14 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
         .clone()
         .unwrap();
     assert_eq!((report.reused, report.parsed, report.written), (0, 4, true));
+    assert!(
+        first
+            .state()
+            .status
+            .contains("0 reused, 4 parsed, new index"),
+        "{}",
+        first.state().status
+    );
     assert_eq!(
         std::fs::read_dir(data.path()).unwrap().count(),
         before.len()
@@ -502,4 +510,18 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     let ids = |m: &[mocurve::search::Match]| m.iter().map(|m| m.motion).collect::<Vec<_>>();
     assert_eq!(ids(&results.result.matches), ids(&engine.matches));
     assert!(!results.result.matches.is_empty());
+    // The heading curves need every skeleton: turning them on parses the rest, and they are
+    // the clips' own.
+    harness
+        .get_by_role_and_label(Role::CheckBox, "heading curves (beyond the paper)")
+        .click();
+    settle(&mut harness);
+    let library = harness.state().library.as_ref().unwrap();
+    assert!(library.heading);
+    assert_eq!(library.clips.parsed_count(), 4);
+    assert_eq!(
+        library.curves[walk],
+        mocurve::curve::heading::with_heading(&fresh)
+    );
+    assert!(harness.state().results.as_ref().unwrap().settings.heading);
 }

@@ -64,15 +64,17 @@ impl Loaded {
             self.heading = false;
             return Ok(());
         }
-        let mut curves = Vec::with_capacity(self.clips.len());
-        for i in 0..self.clips.len() {
-            match self.clips.get(i) {
-                Some(Ok(clip)) => curves.push(with_heading(&clip)),
-                Some(Err(e)) => return Err(format!("No heading curves: {e}")),
-                None => return Err("No heading curves: a clip is missing".into()),
-            }
-        }
-        self.curves = Arc::new(curves);
+        // On all cores: a library opened through the feature index parses its clips here.
+        use rayon::prelude::*;
+        let curves: Result<Vec<BoneAngleCurves>, String> = (0..self.clips.len())
+            .into_par_iter()
+            .map(|i| match self.clips.get(i) {
+                Some(Ok(clip)) => Ok(with_heading(&clip)),
+                Some(Err(e)) => Err(format!("No heading curves: {e}")),
+                None => Err("No heading curves: a clip is missing".into()),
+            })
+            .collect();
+        self.curves = Arc::new(curves?);
         self.heading = true;
         Ok(())
     }
@@ -279,9 +281,11 @@ impl Explorer {
                     " (feature index: {} reused, {} parsed{})",
                     r.reused,
                     r.parsed,
-                    r.rebuilt
-                        .as_ref()
-                        .map_or(String::new(), |e| format!(", rebuilt: {e}"))
+                    match &r.rebuilt {
+                        None => String::new(),
+                        Some(crate::cache::CacheError::Missing) => ", new index".into(),
+                        Some(e) => format!(", rebuilt: {e}"),
+                    }
                 ),
                 None => String::new(),
             }

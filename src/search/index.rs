@@ -121,7 +121,8 @@ pub struct P1 {
 /// the curve (rounded down) and of its envelope (U rounded up, L rounded down), for
 /// [`super::bounds::lb_segment_means`]. The means are stored as u16 steps of `step` above
 /// `origin` (a power of two, so each step converts back exactly): the pass is limited by how
-/// many bytes it reads, and halving them from f32 halved its time.
+/// many bytes it reads, and halving them from f32 cut its time by about a quarter (~48 to
+/// ~35 ms at 100,000 motions).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FirstPass {
     pub curves: usize,

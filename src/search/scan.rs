@@ -162,7 +162,7 @@ impl Setup<'_> {
     /// Per-curve ordering bounds of candidate `c` from the index's contiguous first-pass table:
     /// LB_Kim, and for the cascade the larger of it and LB_Keogh over segment means both ways
     /// (SPEC §4, [`lb_segment_means`]). (Measured before it at 100,000 motions: LB_Keogh
-    /// against a coarse envelope, the max of U and min of L per 8 samples, let 2 to 18 times as
+    /// against a coarse envelope, the max of U and min of L per 8 samples, let 1.3 to 18 times as
     /// many candidates through at the same cost; envelopes over groups of 32 similar motions
     /// passed over too few groups to pay.) Returns early, with the bounds so far, once their
     /// total prunes against `stop_at`.
