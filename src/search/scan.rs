@@ -560,7 +560,7 @@ impl Best {
     }
 }
 
-/// Candidates per block of the ordered scan's first pass.
+/// Candidates per block of the ordered scan's first pass, at most.
 const FIRST_PASS_BLOCK: usize = 2048;
 
 fn thread_count(requested: usize) -> usize {
@@ -928,7 +928,11 @@ fn ordered_scan(
     let early_exact = setup.options.bound == BoundMode::Cascade
         && pass.is_some()
         && matches!(setup.options.kind, QueryKind::Nearest(_));
-    let block = FIRST_PASS_BLOCK;
+    // Blocks small enough that every thread has several in a small library.
+    let block = candidates
+        .len()
+        .div_ceil(4 * thread_count(setup.options.threads))
+        .clamp(16, FIRST_PASS_BLOCK);
     let mut bounds = vec![0.0; candidates.len() * k];
     let early: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
     {
