@@ -230,10 +230,11 @@ impl Setup<'_> {
 
     /// An upper bound of the k-th best distance from a sample of the candidates, before any
     /// ordering: the first pass's bounds of every `stride`-th candidate pick the most promising
-    /// few, whose distances bound the k-th best from above. Infinity when too few.
+    /// few, whose diagonal paths' costs (the diagonal lies in every band) bound their cDTWs,
+    /// and so the k-th best, from above. Infinity when too few.
     fn sampled_upper(&self, pass: &FirstPass, candidates: &[usize], k: usize) -> f64 {
         let curves = self.index.curve_names.len();
-        let stride = (candidates.len() / 4096).max(1);
+        let stride = (candidates.len() / 1024).max(1);
         let mut scratch = vec![0.0; curves];
         let mut sample: Vec<(f64, usize)> = candidates
             .iter()
@@ -246,18 +247,13 @@ impl Setup<'_> {
             })
             .collect();
         sample.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut uppers: Vec<f64> = Vec::with_capacity(4 * k);
-        for m in sample
+        let mut uppers: Vec<f64> = sample
             .iter()
             .take(4 * k)
             .filter_map(|&(_, c)| self.index.motions.get(c))
-        {
-            let threshold = uppers.get(k - 1).copied().unwrap_or(f64::INFINITY);
-            if let Some(d) = self.distance(m, threshold) {
-                uppers.push(d);
-                uppers.sort_by(f64::total_cmp);
-            }
-        }
+            .map(|m| self.diagonal_cost(m))
+            .collect();
+        uppers.sort_by(f64::total_cmp);
         // The scan's sums round differently from this one's: leave room.
         uppers
             .get(k - 1)
