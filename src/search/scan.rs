@@ -973,7 +973,18 @@ fn ordered_scan(
                         let Some(candidate) = motions.get(c) else {
                             continue;
                         };
-                        let outcome = decide(setup, best, c, candidate, total, threshold);
+                        // The full second-stage bound, as a visit would have found it: the
+                        // reported bound does not depend on which way the candidate came.
+                        let at = (slot - b * block) * k;
+                        let mut own = out.get(at..at + k).unwrap_or(&[]).to_vec();
+                        setup.tighten(c, candidate, &mut own, f64::INFINITY);
+                        let lower = own
+                            .iter()
+                            .zip(&setup.weights)
+                            .map(|(x, w)| x * w)
+                            .sum::<f64>()
+                            .max(total);
+                        let outcome = decide(setup, best, c, candidate, lower, threshold);
                         if let Ok(mut e) = early.lock() {
                             e.push((slot, outcome));
                         }
