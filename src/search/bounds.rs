@@ -246,10 +246,10 @@ pub struct SegmentMeans {
     pub step: f64,
 }
 
-/// How far a mean of values near `x`, computed in f64 and taken to steps of `step` above
-/// `origin`, can be from the exact one, in steps.
-pub fn steps_error(x: f64, origin: f64, step: f64) -> f64 {
-    8.0 * (x.abs() + origin.abs()) * f64::EPSILON / step + 1e-9
+/// How far a mean of values near `x`, computed in f64 and taken to steps above `origin`
+/// (`per_step` steps per unit), can be from the exact one, in steps.
+pub fn steps_error(x: f64, origin: f64, per_step: f64) -> f64 {
+    8.0 * (x.abs() + origin.abs()) * f64::EPSILON * per_step + 1e-9
 }
 
 /// The mean of each run of `width` values (the last run may be shorter).
@@ -265,7 +265,7 @@ impl SegmentMeans {
         let steps = |v: &[f64], side: f64| -> Vec<f64> {
             segment_means(v, width)
                 .into_iter()
-                .map(|x| (x - origin) / step + side * steps_error(x, origin, step))
+                .map(|x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
                 .collect()
         };
         Self {
@@ -350,7 +350,7 @@ impl EnvelopeSteps {
     pub fn new(envelope: &Envelope, origin: f64, step: f64) -> Self {
         let steps = |v: &[f64], side: f64| -> Vec<f64> {
             v.iter()
-                .map(|&x| (x - origin) / step + side * steps_error(x, origin, step))
+                .map(|&x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
                 .collect()
         };
         Self {

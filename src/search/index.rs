@@ -223,7 +223,7 @@ impl FirstPass {
         let per_step = 1.0 / step;
         let to_steps = |x: f64, up: bool| -> u16 {
             let t = (x - origin) * per_step;
-            let margin = 1e-6 + 8.0 * (x.abs() + origin.abs()) * f64::EPSILON * per_step + 1e-9;
+            let margin = 1e-6 + super::bounds::steps_error(x, origin, per_step);
             // Casts truncate (and saturate): the floor of a non-negative number, without a
             // call into libm.
             if up {

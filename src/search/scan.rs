@@ -625,6 +625,10 @@ pub fn scan(
     if candidates.is_empty() {
         return Err(SearchError::EmptyLibrary);
     }
+    // The cascade's first-pass table, when its values fit in steps.
+    let table = (options.bound == BoundMode::Cascade)
+        .then(|| index.first_pass())
+        .filter(|pass| pass.step > 0.0);
     let setup = Setup {
         index,
         query,
@@ -641,30 +645,28 @@ pub fn scan(
         } else {
             Vec::new()
         },
-        segments: if options.bound == BoundMode::Cascade && index.first_pass().step > 0.0 {
-            let pass = index.first_pass();
-            query
-                .curves
-                .iter()
-                .map(|c| {
-                    [SUMMARY, SEGMENT].map(|width| {
-                        SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
+        segments: table
+            .map(|pass| {
+                query
+                    .curves
+                    .iter()
+                    .map(|c| {
+                        [SUMMARY, SEGMENT].map(|width| {
+                            SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
+                        })
                     })
-                })
-                .collect()
-        } else {
-            Vec::new()
-        },
-        envelope_steps: if options.bound == BoundMode::Cascade && index.first_pass().step > 0.0 {
-            let pass = index.first_pass();
-            query
-                .curves
-                .iter()
-                .map(|c| EnvelopeSteps::new(&c.envelope, pass.origin, pass.step))
-                .collect()
-        } else {
-            Vec::new()
-        },
+                    .collect()
+            })
+            .unwrap_or_default(),
+        envelope_steps: table
+            .map(|pass| {
+                query
+                    .curves
+                    .iter()
+                    .map(|c| EnvelopeSteps::new(&c.envelope, pass.origin, pass.step))
+                    .collect()
+            })
+            .unwrap_or_default(),
     };
     let mut outcomes = vec![
         Outcome {
