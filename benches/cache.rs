@@ -9,8 +9,8 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocurve::cache::FeatureCache;
-use mocurve::motion::{Library, LoadOptions};
+use mocurve::library::cache::FeatureCache;
+use mocurve::library::{Library, LoadOptions};
 use mocurve::search::{IndexParams, SearchIndex};
 use std::path::PathBuf;
 

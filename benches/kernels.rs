@@ -23,7 +23,7 @@ use mocurve::search::{CostMode, IndexParams, MotionFeatures, SearchIndex};
 use std::hint::black_box;
 
 fn pair(length: usize) -> (CurveFeatures, CurveFeatures, IndexParams) {
-    let library = mocurve::demo::library();
+    let library = mocurve::library::demo::library();
     let params = IndexParams {
         length,
         ..IndexParams::default()

@@ -11,7 +11,8 @@
 )]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use mocurve::motion::{Clip, Library, LoadOptions, parse_bvh_text};
+use mocurve::library::{Clip, Library, LoadOptions};
+use mocurve::motion::parse_bvh_text;
 use std::path::{Path, PathBuf};
 
 fn bandai_dir() -> Option<PathBuf> {

@@ -11,8 +11,8 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use mocurve::curve::BoneAngleCurves;
-use mocurve::motion::{Library, LoadOptions};
-use mocurve::search::dataset::build_set;
+use mocurve::eval::dataset::build_set;
+use mocurve::library::{Library, LoadOptions};
 use mocurve::search::dtw::{cdtw, cdtw_lanes};
 use mocurve::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,

@@ -141,7 +141,7 @@ enum Command {
         /// .npy or .csv file.
         out: PathBuf,
         /// Seed of every random choice (the embedded demo uses the default).
-        #[arg(long, default_value_t = mocurve::motion::synth::DEMO_SEED)]
+        #[arg(long, default_value_t = mocurve::synth::DEMO_SEED)]
         seed: u64,
         /// Build a large library of curves from the clips of this folder.
         #[arg(long, value_name = "DIR")]
@@ -274,7 +274,7 @@ struct LoadArgs {
 }
 
 impl LoadArgs {
-    fn options(&self) -> Result<mocurve::motion::LoadOptions, cli::UsageError> {
+    fn options(&self) -> Result<mocurve::library::LoadOptions, cli::UsageError> {
         cli::load_options(self.mapping.as_deref(), self.skeleton.as_deref(), self.fps)
     }
 }
@@ -325,7 +325,7 @@ fn main() -> ExitCode {
             if no_cache {
                 None
             } else {
-                cache_dir.or_else(mocurve::cache::FeatureCache::default_dir)
+                cache_dir.or_else(mocurve::library::cache::FeatureCache::default_dir)
             },
         ),
         Command::Experiment {
@@ -590,7 +590,7 @@ fn main() -> ExitCode {
                 cache_dir: if no_cache {
                     None
                 } else {
-                    cache_dir.or_else(mocurve::cache::FeatureCache::default_dir)
+                    cache_dir.or_else(mocurve::library::cache::FeatureCache::default_dir)
                 },
             };
             match cli::query::run(&args, &options) {

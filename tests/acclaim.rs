@@ -6,8 +6,9 @@
 mod common;
 
 use glam::{DQuat, DVec3, EulerRot};
-use mocurve::motion::clip::find_skeleton;
-use mocurve::motion::{LoadOptions, MotionFormat, load_clip, load_motion, parse_bvh_text};
+use mocurve::library::{LoadOptions, load_clip};
+use mocurve::motion::find_skeleton;
+use mocurve::motion::{MotionFormat, ReadOptions, load_motion, parse_bvh_text};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -358,7 +359,7 @@ fn joint_positions_match_the_hand_worked_ones() {
     let mut bent = rest_pose();
     set(&mut bent, "lhumerus", &[90.0, 0.0, 0.0]);
     let amc = write_pair(dir.path(), &[moved, bent]);
-    let motion = load_motion(&amc, &LoadOptions::default()).unwrap();
+    let motion = load_motion(&amc, &ReadOptions::default()).unwrap();
     assert_eq!(motion.format, MotionFormat::AsfAmc);
     assert_eq!(motion.frame_count(), 2);
     assert!((motion.frame_time_secs - 1.0 / 120.0).abs() < 1e-15);
@@ -400,7 +401,7 @@ fn acclaim_order_applies_the_first_listed_axis_first() {
     let mut pose = rest_pose();
     pose.root[3..6].copy_from_slice(&[90.0, 90.0, 0.0]);
     let amc = write_pair(dir.path(), &[pose]);
-    let motion = load_motion(&amc, &LoadOptions::default()).unwrap();
+    let motion = load_motion(&amc, &ReadOptions::default()).unwrap();
     let p = motion.joint_positions();
     let at = |name: &str| p.get(0, motion.skeleton.find(name).unwrap()).unwrap();
     // The spine (0,2,0) goes to (0,0,2) after X, then to (2,0,0) after Y; read the BVH way
@@ -491,14 +492,14 @@ fn the_skeleton_is_found_beside_the_amc() {
     let other = tempfile::tempdir().unwrap();
     let lone = other.path().join("take.amc");
     std::fs::copy(&amc, &lone).unwrap();
-    let missing = load_motion(&lone, &LoadOptions::default()).unwrap_err();
+    let missing = load_motion(&lone, &ReadOptions::default()).unwrap_err();
     assert!(missing.to_string().contains("--skeleton"), "{missing}");
     let options = LoadOptions {
         skeleton: Some(dir.path().join("tiny.asf")),
         amc_fps: 60.0,
         ..LoadOptions::default()
     };
-    let motion = load_motion(&lone, &options).unwrap();
+    let motion = load_motion(&lone, &options.read_options()).unwrap();
     assert!((motion.frame_time_secs - 1.0 / 60.0).abs() < 1e-15);
 }
 
@@ -508,7 +509,7 @@ fn radians_in_the_asf_and_amc_are_read_as_radians() {
     let mut pose = rest_pose();
     set(&mut pose, "lhumerus", &[90.0, 0.0, 0.0]);
     let amc = write_pair(dir.path(), &[pose]);
-    let degrees = load_motion(&amc, &LoadOptions::default()).unwrap();
+    let degrees = load_motion(&amc, &ReadOptions::default()).unwrap();
     let asf = asf_text().replace("angle deg", "angle rad");
     let asf = asf.replace(
         "axis 0 0 90 XYZ",
@@ -549,7 +550,7 @@ fn radians_in_the_asf_and_amc_are_read_as_radians() {
         &format!("lhumerus {} 0 0", 90f64.to_radians()),
     );
     std::fs::write(&amc, amc_text).unwrap();
-    let radians = load_motion(&amc, &LoadOptions::default()).unwrap();
+    let radians = load_motion(&amc, &ReadOptions::default()).unwrap();
     let (a, b) = (degrees.joint_positions(), radians.joint_positions());
     for j in 0..a.joint_count() {
         assert_close(a.get(0, j).unwrap(), b.get(0, j).unwrap(), "joint");
@@ -573,7 +574,7 @@ fn an_amc_line_with_the_wrong_number_of_values_names_its_line() {
         })
         .collect();
     std::fs::write(&amc, broken.join("\n")).unwrap();
-    let error = load_motion(&amc, &LoadOptions::default()).unwrap_err();
+    let error = load_motion(&amc, &ReadOptions::default()).unwrap_err();
     assert_eq!(error.line, Some(8), "{error}");
     assert!(error.to_string().contains("tiny_01.amc:8:"), "{error}");
 }
@@ -581,7 +582,7 @@ fn an_amc_line_with_the_wrong_number_of_values_names_its_line() {
 #[test]
 fn parse_bvh_text_and_load_agree() {
     let path = common::test_data().join("good/minimal.bvh");
-    let loaded = load_motion(&path, &LoadOptions::default()).unwrap();
+    let loaded = load_motion(&path, &ReadOptions::default()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(parse_bvh_text(&path, &text).unwrap(), loaded);
 }

@@ -4,7 +4,8 @@
 
 mod common;
 
-use mocurve::motion::{Library, LoadErrorKind as K, LoadOptions, load_clip};
+use mocurve::library::{Library, LoadOptions, load_clip};
+use mocurve::motion::LoadErrorKind as K;
 use std::path::Path;
 
 fn check(name: &str, line: Option<usize>, kind: fn(&K) -> bool) {

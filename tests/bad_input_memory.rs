@@ -5,7 +5,7 @@
 
 mod common;
 
-use mocurve::motion::{LoadOptions, load_clip};
+use mocurve::library::{LoadOptions, load_clip};
 use peak_alloc::PeakAlloc;
 use std::io::Write;
 

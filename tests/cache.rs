@@ -6,8 +6,8 @@
 
 mod common;
 
-use mocurve::cache::{CacheError, FeatureCache, VERSION};
-use mocurve::motion::{Library, LoadOptions};
+use mocurve::library::cache::{CacheError, FeatureCache, VERSION};
+use mocurve::library::{Library, LoadOptions};
 use mocurve::search::{IndexParams, SearchIndex};
 use std::path::Path;
 
@@ -154,7 +154,7 @@ fn changed_new_deleted_and_broken_clips_are_picked_up() {
     assert_eq!(second.failures.len(), 1);
     assert_eq!(second.failures[0].error, first.failures[0].error);
     // Change one clip (another take's text), delete one, add one.
-    let wave = mocurve::demo::FILES
+    let wave = mocurve::library::demo::FILES
         .iter()
         .find(|(n, _)| *n == "wave_big_001.bvh")
         .unwrap()
@@ -224,9 +224,16 @@ fn two_writers_at_once_never_leave_a_broken_index() {
 fn query_answers_the_same_through_the_index() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    let names: Vec<&str> = mocurve::demo::FILES.iter().map(|(n, _)| *n).collect();
+    let names: Vec<&str> = mocurve::library::demo::FILES
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
     common::write_demo_files(data.path(), &names);
-    std::fs::write(data.path().join("labels.csv"), mocurve::demo::LABELS).unwrap();
+    std::fs::write(
+        data.path().join("labels.csv"),
+        mocurve::library::demo::LABELS,
+    )
+    .unwrap();
     let query = data.path().join("walk_normal_001.bvh");
     let run = |extra: &[&str]| {
         let mut args = vec![

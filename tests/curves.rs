@@ -5,7 +5,8 @@
 mod common;
 
 use mocurve::curve::{Bone, BoneSet, DEFAULT_BONE_NAMES};
-use mocurve::motion::{CanonicalJoint, LoadOptions, load_clip};
+use mocurve::library::{LoadOptions, load_clip};
+use mocurve::motion::CanonicalJoint;
 
 fn clip_path() -> std::path::PathBuf {
     match common::mocap_dir() {

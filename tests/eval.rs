@@ -296,7 +296,7 @@ fn exported_curves_are_the_scanned_curves_and_knn_matches_brute_force() {
     ]);
     assert_eq!(code, 0, "{stderr}");
     let set = mocurve::cli::curves_io::read_npy(&npy).unwrap();
-    let library = mocurve::demo::library();
+    let library = mocurve::library::demo::library();
     assert_eq!(set.motions(), library.clips.len());
     assert_eq!(set.length, 48);
     for (i, clip) in library.clips.iter().enumerate() {

@@ -428,7 +428,7 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     let cache = tempfile::tempdir().unwrap();
     let open = || {
         let mut app = Explorer::new(Source::Path(data.path().to_path_buf()), Settings::default());
-        app.cache = Some(mocurve::cache::FeatureCache::new(cache.path()));
+        app.cache = Some(mocurve::library::cache::FeatureCache::new(cache.path()));
         let mut harness = Harness::builder()
             .with_size([1500.0, 950.0])
             .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
@@ -488,9 +488,9 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
         .clips
         .clip(walk)
         .unwrap();
-    let fresh = mocurve::motion::load_clip(
+    let fresh = mocurve::library::load_clip(
         &data.path().join("walk_normal_001.bvh"),
-        &mocurve::motion::LoadOptions::default(),
+        &mocurve::library::LoadOptions::default(),
     )
     .unwrap();
     assert_eq!(parsed.motion, fresh.motion);
@@ -519,9 +519,6 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     let library = harness.state().library.as_ref().unwrap();
     assert!(library.heading);
     assert_eq!(library.clips.parsed_count(), 4);
-    assert_eq!(
-        library.curves[walk],
-        mocurve::curve::heading::with_heading(&fresh)
-    );
+    assert_eq!(library.curves[walk], fresh.with_heading());
     assert!(harness.state().results.as_ref().unwrap().settings.heading);
 }

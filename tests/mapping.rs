@@ -4,7 +4,8 @@
 
 mod common;
 
-use mocurve::motion::{LoadErrorKind, LoadOptions, UserMapping, load_clip, parse_bvh_text};
+use mocurve::library::{LoadOptions, load_clip};
+use mocurve::motion::{LoadErrorKind, UserMapping, parse_bvh_text};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -80,7 +81,7 @@ fn humanoid(
 
 fn mapping_names(text: &str) -> Vec<(String, String)> {
     let motion = parse_bvh_text(Path::new("rig.bvh"), text).unwrap();
-    let clip = mocurve::motion::Clip::from_motion(motion, &LoadOptions::default()).unwrap();
+    let clip = mocurve::library::Clip::from_motion(motion, &LoadOptions::default()).unwrap();
     clip.mapping
         .describe(&clip.motion.skeleton)
         .into_iter()

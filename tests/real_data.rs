@@ -7,9 +7,8 @@ mod common;
 
 use glam::{DQuat, DVec3, EulerRot};
 use mocurve::curve::DEFAULT_BONE_NAMES;
-use mocurve::motion::{
-    Channel, Clip, Library, LoadOptions, MotionFormat, load_clip, parse_bvh_text,
-};
+use mocurve::library::{Clip, Library, LoadOptions, load_clip};
+use mocurve::motion::{Channel, MotionFormat, parse_bvh_text};
 use std::path::Path;
 
 fn load_all(dir: &Path) -> Library {

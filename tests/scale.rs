@@ -5,8 +5,8 @@
 
 mod common;
 
-use mocurve::curve::variants::{VariantParams, variant};
 use mocurve::search::{IndexParams, MotionFeatures, NoSink, ScanOptions, SearchIndex, scan};
+use mocurve::synth::variants::{VariantParams, variant};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -86,7 +86,7 @@ fn synth_from_writes_reproducible_variants_that_knn_reads() {
 fn a_variant_stays_nearest_to_clips_of_its_own_action() {
     // The variants keep what they came from: searched among the plain clips, most variants
     // find a clip of their source's action first.
-    let library = mocurve::demo::library();
+    let library = mocurve::library::demo::library();
     let sources: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();
     let action = |i: usize| {
         library.clips[i]
@@ -163,9 +163,9 @@ fn the_cascade_equals_brute_force_on_a_library_of_thousands() {
     // distances, both levels of segment means and the LB_Kim ends all in play; k nearest and
     // range queries, three costs, weights. Brute force is the oracle.
     use mocurve::search::{BoundMode, CostMode, QueryKind};
-    let library = mocurve::motion::Library::load(
+    let library = mocurve::library::Library::load(
         Path::new(&demo()),
-        &mocurve::motion::LoadOptions::default(),
+        &mocurve::library::LoadOptions::default(),
         &|_| {},
     );
     let sources: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();

@@ -5,7 +5,7 @@
 
 mod common;
 
-use mocurve::motion::{Library, LoadOptions};
+use mocurve::library::{Library, LoadOptions};
 use mocurve::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,
 };

@@ -5,7 +5,7 @@
 mod common;
 
 use mocurve::curve::BoneAngleCurves;
-use mocurve::motion::{LoadOptions, load_clip};
+use mocurve::library::{LoadOptions, load_clip};
 use mocurve::search::{
     IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex, scan,
 };

@@ -25,7 +25,7 @@ const COSTS: [CostMode; 3] = [CostMode::Paper, CostMode::Abs, CostMode::Squared]
 /// A random walk in degrees, clamped to [0, 180] like a bone angle.
 fn walk(len: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = Vec<f64>> {
     (len, any::<u64>()).prop_map(|(n, seed)| {
-        let mut rng = mocurve::search::dataset::SplitMix64::new(seed);
+        let mut rng = mocurve::rng::SplitMix64::new(seed);
         let mut v = 20.0 + (rng.next_u64() % 140) as f64;
         (0..n)
             .map(|_| {
@@ -207,7 +207,7 @@ proptest! {
     #[test]
     fn the_lockstep_sum_equals_the_sum_of_cdtws(curves in proptest::collection::vec(pair(8..=8), 1..4), len in 2usize..60, seed in any::<u64>()) {
         // Same length for every pair: rebuild from the seed.
-        let mut rng = mocurve::search::dataset::SplitMix64::new(seed);
+        let mut rng = mocurve::rng::SplitMix64::new(seed);
         let mut make = || (0..len).map(|_| (rng.next_u64() % 18000) as f64 / 100.0).collect::<Vec<f64>>();
         let pairs: Vec<(Vec<f64>, Vec<f64>)> = curves.iter().map(|_| (make(), make())).collect();
         let r = band_radius(0.2, len);
@@ -253,7 +253,7 @@ fn bounds_hold_on_real_curves() {
     ];
     let clips: Vec<_> = files
         .iter()
-        .map(|f| mocurve::motion::load_clip(&dir.join(f), &Default::default()).unwrap())
+        .map(|f| mocurve::library::load_clip(&dir.join(f), &Default::default()).unwrap())
         .collect();
     for m in [32, 128, 256] {
         let params = IndexParams {

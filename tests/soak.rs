@@ -14,13 +14,13 @@
 mod common;
 
 use mocurve::curve::BoneAngleCurves;
-use mocurve::curve::variants::{VariantParams, variant};
 use mocurve::eval::scale::{ScaleConfig, build_index, memory};
-use mocurve::search::dataset::SplitMix64;
+use mocurve::rng::SplitMix64;
 use mocurve::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchIndex,
     scan,
 };
+use mocurve::synth::variants::{VariantParams, variant};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -30,15 +30,15 @@ const LENGTHS: [usize; 5] = [32, 64, 128, 128, 256];
 
 fn sources() -> Vec<BoneAngleCurves> {
     // The demo library is always there; the real clips too when present.
-    let mut clips: Vec<BoneAngleCurves> = mocurve::demo::library()
+    let mut clips: Vec<BoneAngleCurves> = mocurve::library::demo::library()
         .clips
         .into_iter()
         .map(|c| c.curves)
         .collect();
     if let Some(dir) = common::mocap_dir() {
-        let library = mocurve::motion::Library::load(
+        let library = mocurve::library::Library::load(
             &dir.join("bandai1"),
-            &mocurve::motion::LoadOptions::default(),
+            &mocurve::library::LoadOptions::default(),
             &|_| {},
         );
         clips = library.clips.into_iter().map(|c| c.curves).collect();

@@ -46,8 +46,8 @@ fn synth_reproduces_the_committed_demo_library() {
         "the demo library is {total} bytes, over 3 MB"
     );
     // The embedded copy is the committed one.
-    assert_eq!(mocurve::demo::FILES.len() + 1, committed.len());
-    for (name, text) in mocurve::demo::FILES {
+    assert_eq!(mocurve::library::demo::FILES.len() + 1, committed.len());
+    for (name, text) in mocurve::library::demo::FILES {
         assert!(
             committed[*name] == text.as_bytes(),
             "embedded {name} is stale"
@@ -73,7 +73,7 @@ fn synth_refuses_a_folder_with_other_files() {
 
 #[test]
 fn the_embedded_demo_loads_and_its_actions_are_told_apart() {
-    let library = mocurve::demo::library();
+    let library = mocurve::library::demo::library();
     assert!(library.failures.is_empty(), "{:?}", library.failures);
     assert_eq!(library.clips.len(), 35);
     let mut per_label: BTreeMap<String, usize> = BTreeMap::new();

@@ -2,7 +2,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mocurve::motion::{Clip, LoadOptions, parse_acclaim_text};
+use mocurve::library::{Clip, LoadOptions};
+use mocurve::motion::parse_acclaim_text;
 use std::path::Path;
 
 const AMC: &str = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\n";

@@ -2,7 +2,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mocurve::motion::{Clip, LoadOptions, parse_bvh_text};
+use mocurve::library::{Clip, LoadOptions};
+use mocurve::motion::parse_bvh_text;
 use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {

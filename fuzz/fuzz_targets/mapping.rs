@@ -4,7 +4,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mocurve::motion::{Clip, LoadOptions, UserMapping, parse_bvh_text};
+use mocurve::library::{Clip, LoadOptions};
+use mocurve::motion::{UserMapping, parse_bvh_text};
 use std::fmt::Write as _;
 use std::path::Path;
 

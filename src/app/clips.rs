@@ -1,9 +1,10 @@
 //! The explorer's clips: what the library panel lists (name, label, frames, frame time) for
 //! every clip, and the parsed clips (skeleton and frames, for the 3D view) made on first use.
-//! A library opened through the feature index ([`crate::cache`]) lists its clips and searches
+//! A library opened through the feature index ([`crate::library::cache`]) lists its clips and searches
 //! their curves without parsing a file; a clip is parsed when it is first shown.
 
-use crate::motion::{Clip, LoadError, LoadOptions, load_clip};
+use crate::library::{Clip, LoadOptions, load_clip};
+use crate::motion::LoadError;
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 

@@ -3,9 +3,9 @@
 //! never waits on either.
 
 use super::clips::{ClipInfo, Clips};
-use crate::cache::{CachedLibrary, FeatureCache, OpenReport};
 use crate::curve::BoneAngleCurves;
-use crate::motion::{Library, LoadFailure, LoadOptions};
+use crate::library::cache::{CachedLibrary, FeatureCache, OpenReport};
+use crate::library::{Library, LoadFailure, LoadOptions};
 use crate::search::{
     IndexParams, MotionFeatures, ScanOptions, ScanResult, ScanSink, SearchError, SearchIndex, scan,
 };
@@ -148,9 +148,9 @@ impl LoadJob {
             };
             let opened = match (&job_source, cache) {
                 (Source::Demo, _) => {
-                    let n = crate::demo::FILES.len();
+                    let n = crate::library::demo::FILES.len();
                     report(0, n);
-                    let library = crate::demo::library();
+                    let library = crate::library::demo::library();
                     report(n, n);
                     Opened::parsed(library)
                 }

@@ -16,10 +16,9 @@ pub mod motion_panel;
 pub mod params_panel;
 pub mod skeleton_view;
 
-use crate::cache::{FeatureCache, OpenReport};
 use crate::curve::BoneAngleCurves;
-use crate::curve::heading::with_heading;
-use crate::motion::LoadFailure;
+use crate::library::LoadFailure;
+use crate::library::cache::{FeatureCache, OpenReport};
 use crate::search::index::P1;
 use crate::search::{ScanResult, SearchIndex};
 use clips::Clips;
@@ -69,7 +68,7 @@ impl Loaded {
         let curves: Result<Vec<BoneAngleCurves>, String> = (0..self.clips.len())
             .into_par_iter()
             .map(|i| match self.clips.get(i) {
-                Some(Ok(clip)) => Ok(with_heading(&clip)),
+                Some(Ok(clip)) => Ok(clip.with_heading()),
                 Some(Err(e)) => Err(format!("No heading curves: {e}")),
                 None => Err("No heading curves: a clip is missing".into()),
             })
@@ -283,7 +282,7 @@ impl Explorer {
                     r.parsed,
                     match &r.rebuilt {
                         None => String::new(),
-                        Some(crate::cache::CacheError::Missing) => ", new index".into(),
+                        Some(crate::library::cache::CacheError::Missing) => ", new index".into(),
                         Some(e) => format!(", rebuilt: {e}"),
                     }
                 ),

@@ -2,8 +2,9 @@
 //! scrolling, the loader's up axis drawn up, the camera following the root. The rig's bones are
 //! grey; the 14-joint model's trunk and ten limb bones are coloured, as the curves are.
 
+use crate::library::Clip;
+use crate::motion::CanonicalJoint;
 use crate::motion::kinematics::pose_frame;
-use crate::motion::{CanonicalJoint, Clip};
 use egui::{Color32, Pos2, Sense, Stroke, Ui, Vec2};
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};

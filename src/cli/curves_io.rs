@@ -4,8 +4,7 @@
 
 use super::UsageError;
 use crate::curve::BoneAngleCurves;
-use crate::curve::heading::with_heading;
-use crate::motion::{Library, LoadOptions};
+use crate::library::{Library, LoadOptions};
 use crate::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,
 };
@@ -44,9 +43,9 @@ impl CurveSet {
             .clips
             .first()
             .ok_or_else(|| UsageError(format!("{}: no motion loaded", dir.display())))?;
-        let curves_of = |c: &crate::motion::Clip| {
+        let curves_of = |c: &crate::library::Clip| {
             if heading {
-                with_heading(c)
+                c.with_heading()
             } else {
                 c.curves.clone()
             }

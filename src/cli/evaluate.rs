@@ -5,7 +5,7 @@
 use super::UsageError;
 use crate::eval::chart::heat_map;
 use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
-use crate::motion::{Library, LoadOptions};
+use crate::library::{Library, LoadOptions};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 use super::UsageError;
 use crate::eval::experiment::{self, ExperimentConfig, Progress};
 use crate::eval::report::write_experiment;
-use crate::motion::{Library, LoadOptions};
+use crate::library::{Library, LoadOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -1,8 +1,8 @@
 //! `mocurve inspect`: what each motion file holds, as a table or as JSON.
 
 use super::{EXIT_OK, EXIT_SOME_FAILED};
-use crate::motion::library::motion_files;
-use crate::motion::{Clip, Library, LoadFailure, LoadOptions, LoadProgress};
+use crate::library::motion_files;
+use crate::library::{Clip, Library, LoadFailure, LoadOptions, LoadProgress};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};

@@ -8,7 +8,8 @@ pub mod query;
 pub mod scale;
 pub mod synth;
 
-use crate::motion::{LoadOptions, UserMapping};
+use crate::library::LoadOptions;
+use crate::motion::UserMapping;
 use std::path::Path;
 
 /// Exit codes: every file loaded, some failed, the command was used wrongly.

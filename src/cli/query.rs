@@ -1,9 +1,8 @@
 //! `mocurve query`: the nearest motions to a query clip (or a frame range of one).
 
 use super::{EXIT_OK, EXIT_SOME_FAILED, UsageError};
-use crate::cache::{CacheError, FeatureCache};
-use crate::curve::heading::with_heading;
-use crate::motion::{Library, LoadOptions, load_clip};
+use crate::library::cache::{CacheError, FeatureCache};
+use crate::library::{Library, LoadOptions, load_clip};
 use crate::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError,
     SearchIndex, scan,
@@ -159,7 +158,7 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
                 .iter()
                 .map(|clip| {
                     if args.heading {
-                        with_heading(clip)
+                        clip.with_heading()
                     } else {
                         clip.curves.clone()
                     }
@@ -185,7 +184,7 @@ pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8),
         )));
     }
     let query_curves = if args.heading {
-        with_heading(&query_clip)
+        query_clip.with_heading()
     } else {
         query_clip.curves.clone()
     };

@@ -3,7 +3,7 @@
 
 use super::UsageError;
 use crate::eval::scale::{ScaleConfig, ScaleReport};
-use crate::motion::LoadOptions;
+use crate::library::LoadOptions;
 use std::path::Path;
 
 fn mib(bytes: u64) -> String {

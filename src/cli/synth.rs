@@ -1,7 +1,7 @@
 //! `mocurve synth OUT_DIR`: writes the procedural demo library (BVH files and labels.csv).
 
 use super::UsageError;
-use crate::motion::synth::{demo_library, labels_csv};
+use crate::synth::{demo_library, labels_csv};
 use std::path::Path;
 
 /// Writes the demo library generated from `seed` into `out` (created if missing); returns the
@@ -38,9 +38,9 @@ pub fn run(out: &Path, seed: u64) -> Result<usize, UsageError> {
 /// The curves of every clip of `dir`, for the variant generator; skipped files are reported.
 pub fn sources(
     dir: &Path,
-    options: &crate::motion::LoadOptions,
+    options: &crate::library::LoadOptions,
 ) -> Result<(Vec<crate::curve::BoneAngleCurves>, Vec<String>), UsageError> {
-    let library = crate::motion::Library::load(dir, options, &|_| {});
+    let library = crate::library::Library::load(dir, options, &|_| {});
     for failure in &library.failures {
         eprintln!("mocurve: skipped {}", failure.error);
     }
@@ -52,17 +52,17 @@ pub fn sources(
 }
 
 /// `mocurve synth --from DIR --count N OUT.npy`: `count` variants of the clips of `dir`
-/// (resampled, cropped, time-warped, mixed, noised; see [`crate::curve::variants`]) written as
+/// (resampled, cropped, time-warped, mixed, noised; see [`crate::synth::variants`]) written as
 /// curves (`.npy` with its `.files.txt`, or CSV), readable by `knn` and by peers.
 pub fn run_from(
     dir: &Path,
     count: usize,
     length: usize,
     seed: u64,
-    options: &crate::motion::LoadOptions,
+    options: &crate::library::LoadOptions,
     out: &Path,
 ) -> Result<Vec<std::path::PathBuf>, UsageError> {
-    use crate::curve::variants::{VariantParams, variant};
+    use crate::synth::variants::{VariantParams, variant};
     if length < 2 {
         return Err(UsageError("--length must be at least 2".into()));
     }

@@ -1,6 +1,6 @@
 //! Curves that see heading, beyond the paper. The ten bone angles are measured against the
 //! trunk, so a walk to the left and a walk to the right, or a left and a right turn, give the
-//! same curves. Three extra curves, in degrees like the bone angles:
+//! same curves. Four extra curves, in degrees like the bone angles:
 //!
 //! - `travel_forward`: the angle between the root's horizontal velocity and the body's facing
 //!   direction (0 forward, 180 backward);
@@ -18,33 +18,34 @@
 
 use super::bones::{BoneAngleCurves, angle_between_deg};
 use crate::motion::kinematics::pose_frame;
-use crate::motion::{CanonicalJoint, Clip};
+use crate::motion::{CanonicalJoint, JointMapping, Motion, UpAxis};
 use glam::DVec3;
 
 /// The names of the heading curves, in order.
 pub const HEADING_NAMES: [&str; 4] = ["travel_forward", "travel_left", "turn", "facing"];
 
-/// The heading curves of a clip, one value per frame.
-pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
-    let positions = clip.motion.joint_positions();
+/// The heading curves of a motion (mapped onto the 14-joint model, `up` its up axis), one value
+/// per frame.
+pub fn heading_curves(motion: &Motion, mapping: &JointMapping, up: UpAxis) -> [Vec<f64>; 4] {
+    let positions = motion.joint_positions();
     let frames = positions.frame_count();
-    let up = clip.up_axis.vector().normalize_or(DVec3::Y);
+    let up = up.vector().normalize_or(DVec3::Y);
     let flat = |v: DVec3| v - up * v.dot(up);
     let mut root = Vec::with_capacity(frames);
     let mut left = Vec::with_capacity(frames);
     let mut trunk = 0.0;
     for f in 0..frames {
         let p = positions.frame(f);
-        let r = clip.mapping.position(CanonicalJoint::Root, p);
-        let chest = clip.mapping.position(CanonicalJoint::Chest, p);
+        let r = mapping.position(CanonicalJoint::Root, p);
+        let chest = mapping.position(CanonicalJoint::Chest, p);
         trunk += (chest - r).length();
-        let hips = clip.mapping.position(CanonicalJoint::LHip, p)
-            - clip.mapping.position(CanonicalJoint::RHip, p);
+        let hips =
+            mapping.position(CanonicalJoint::LHip, p) - mapping.position(CanonicalJoint::RHip, p);
         left.push(flat(hips).normalize_or(DVec3::X));
         root.push(r);
     }
     let trunk = trunk / frames.max(1) as f64;
-    let dt = clip.motion.frame_time_secs.max(1e-6);
+    let dt = motion.frame_time_secs.max(1e-6);
     let mut out: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(frames));
     // A fixed horizontal basis to measure the heading angle in.
     let e1 = flat(if up.x.abs() < 0.9 { DVec3::X } else { DVec3::Z }).normalize_or(DVec3::X);
@@ -65,11 +66,11 @@ pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
     // The rest pose's facing: every channel zero.
     let mut rest = Vec::new();
     let mut scratch = Vec::new();
-    let zeros = vec![0.0; clip.motion.skeleton.values_per_frame];
-    pose_frame(&clip.motion.skeleton, &zeros, &mut rest, &mut scratch);
+    let zeros = vec![0.0; motion.skeleton.values_per_frame];
+    pose_frame(&motion.skeleton, &zeros, &mut rest, &mut scratch);
     let rest_left = flat(
-        clip.mapping.position(CanonicalJoint::LHip, &rest)
-            - clip.mapping.position(CanonicalJoint::RHip, &rest),
+        mapping.position(CanonicalJoint::LHip, &rest)
+            - mapping.position(CanonicalJoint::RHip, &rest),
     )
     .normalize_or(DVec3::X);
     let rest_heading = heading(rest_left);
@@ -99,15 +100,23 @@ pub fn heading_curves(clip: &Clip) -> [Vec<f64>; 4] {
     out
 }
 
-/// The clip's curves with the heading curves after them.
-pub fn with_heading(clip: &Clip) -> BoneAngleCurves {
-    let mut names = clip.curves.names().to_vec();
-    let mut curves: Vec<Vec<f64>> = (0..clip.curves.curve_count())
-        .map(|k| clip.curves.curve(k).to_vec())
+/// `curves` (the motion's bone angles, one value per frame) with the heading curves after them.
+pub fn with_heading(
+    curves: &BoneAngleCurves,
+    motion: &Motion,
+    mapping: &JointMapping,
+    up: UpAxis,
+) -> BoneAngleCurves {
+    let mut names = curves.names().to_vec();
+    let mut all: Vec<Vec<f64>> = (0..curves.curve_count())
+        .map(|k| curves.curve(k).to_vec())
         .collect();
-    for (name, curve) in HEADING_NAMES.iter().zip(heading_curves(clip)) {
+    for (name, curve) in HEADING_NAMES
+        .iter()
+        .zip(heading_curves(motion, mapping, up))
+    {
         names.push((*name).to_string());
-        curves.push(curve);
+        all.push(curve);
     }
-    BoneAngleCurves::from_curves(names, &curves).unwrap_or_else(|| clip.curves.clone())
+    BoneAngleCurves::from_curves(names, &all).unwrap_or_else(|| curves.clone())
 }

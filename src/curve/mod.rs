@@ -7,7 +7,6 @@ pub mod geometry;
 pub mod heading;
 pub mod resample;
 pub mod simplify;
-pub mod variants;
 
 pub use bones::{Bone, BoneAngleCurves, BoneSet, DEFAULT_BONE_NAMES, ZeroLengthBone};
 pub use envelope::Envelope;

@@ -5,9 +5,9 @@
 //! heading curves added (beyond the paper, `curve::heading`).
 
 use crate::curve::BoneAngleCurves;
-use crate::curve::heading::with_heading;
 use crate::curve::resample::resample_linear;
-use crate::motion::{CanonicalJoint, Clip};
+use crate::library::Clip;
+use crate::motion::CanonicalJoint;
 use crate::search::CostMode;
 use crate::search::dtw::{cdtw, dependent_cdtw};
 use crate::search::params::band_radius;
@@ -101,7 +101,7 @@ impl Item {
             file: clip.file_name(),
             label,
             bones: clip.curves.resampled(length),
-            heading: with_heading(clip).resampled(length),
+            heading: clip.with_heading().resampled(length),
             positions: relative_positions(clip)
                 .iter()
                 .map(|d| resample_linear(d, length))

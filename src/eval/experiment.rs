@@ -5,8 +5,9 @@
 
 use crate::curve::BoneAngleCurves;
 use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
+use crate::eval::dataset::build_set;
+use crate::rng::SplitMix64;
 use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_paper};
-use crate::search::dataset::{SplitMix64, build_set};
 use crate::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex,
     scan,

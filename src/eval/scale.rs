@@ -1,13 +1,13 @@
 //! The large-library benchmark (`mocurve scale`): an index of N variants of real clips
-//! ([`crate::curve::variants`]) built straight into the index, one variant at a time, then exact
+//! ([`crate::synth::variants`]) built straight into the index, one variant at a time, then exact
 //! 1-NN queries by fresh variants, timed, with brute force as the oracle for the first few.
 
 use crate::curve::BoneAngleCurves;
-use crate::curve::variants::{VariantParams, variant};
 use crate::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError,
     SearchIndex, scan,
 };
+use crate::synth::variants::{VariantParams, variant};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;

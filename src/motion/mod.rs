@@ -1,24 +1,20 @@
 //! Motions: files in (BVH, ASF/AMC), skeletons, forward kinematics and the 14-joint model
-//! (SPEC §1).
+//! (SPEC §1). Knows nothing of curves, search or user interfaces.
 
 pub mod acclaim;
 pub mod bvh;
-pub mod clip;
 pub mod error;
 pub mod kinematics;
-pub mod library;
+pub mod load;
 pub mod mapping;
 pub mod skeleton;
-pub mod synth;
-mod synth_pose;
 mod text;
 
-pub use clip::{
-    Clip, LoadOptions, UpAxis, load_clip, load_motion, parse_acclaim_text, parse_bvh_text,
-};
 pub use error::{LoadError, LoadErrorKind};
 pub use kinematics::{JointPositions, forward_kinematics};
-pub use library::{Library, LoadFailure, LoadProgress};
+pub use load::{
+    ReadOptions, UpAxis, find_skeleton, load_motion, parse_acclaim_text, parse_bvh_text, up_axis,
+};
 pub use mapping::{CanonicalJoint, JointMapping, JointSource, UserMapping, map_joints};
 pub use skeleton::{Channel, Joint, Skeleton};
 

@@ -2,7 +2,6 @@
 //! It knows nothing of any user interface.
 
 pub mod bounds;
-pub mod dataset;
 pub mod dtw;
 pub mod index;
 pub mod params;

@@ -75,7 +75,7 @@ pub fn mocurve(args: &[&str]) -> (i32, String, String) {
 /// Writes the named files of the embedded demo library into `dir`.
 pub fn write_demo_files(dir: &std::path::Path, names: &[&str]) {
     for name in names {
-        let text = mocurve::demo::FILES
+        let text = mocurve::library::demo::FILES
             .iter()
             .find(|(n, _)| n == name)
             .unwrap()

@@ -5,8 +5,8 @@
 //! a fixed seed makes the output byte-for-byte reproducible, which is how the committed copy in
 //! `assets/demo/` is checked against this generator.
 
-use super::synth_pose::{Pose, pose_at};
-use crate::search::dataset::SplitMix64;
+use super::pose::{Pose, Variation, pose_at};
+use crate::rng::SplitMix64;
 use std::fmt::Write as _;
 
 /// The actions of the demo library.
@@ -31,18 +31,6 @@ pub struct SynthClip {
     pub label: String,
     pub style: String,
     pub bvh: String,
-}
-
-/// The parameters of one motion.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Variation {
-    pub speed: f64,
-    pub amplitude: f64,
-    pub noise: f64,
-    /// Mirrors left and right (a kick or wave with the other side).
-    pub mirrored: bool,
-    /// A seed for the noise and the small per-take offsets.
-    pub seed: u64,
 }
 
 // Joints in file order: (name, parent index, offset in cm). Left is +x, the character faces +z.

@@ -1,8 +1,7 @@
 //! The demo library embedded in the binary: the committed output of `mocurve synth assets/demo`
-//! (see [`crate::motion::synth`]).
+//! (see [`crate::synth`]).
 
-use crate::motion::library::parse_labels;
-use crate::motion::{Library, LoadOptions};
+use super::{Library, LoadOptions, parse_labels};
 use std::path::PathBuf;
 
 mod files {

@@ -12,8 +12,9 @@
 //! sees either the old file or the new one, never a mix.
 
 use crate::curve::BoneAngleCurves;
-use crate::motion::library::{motion_files, read_labels};
-use crate::motion::{LoadError, LoadFailure, LoadOptions, load_clip};
+use crate::library::{LoadFailure, LoadOptions, load_clip};
+use crate::library::{motion_files, read_labels};
+use crate::motion::LoadError;
 use crate::search::{IndexParams, MotionFeatures, SearchError, SearchIndex};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -4,8 +4,8 @@
 //! Variant `i` depends only on the sources, the seed and `i`, so any subset can be rebuilt in
 //! parallel and in any order, and memory never holds more than the variants being indexed.
 
-use super::BoneAngleCurves;
-use crate::search::dataset::SplitMix64;
+use crate::curve::BoneAngleCurves;
+use crate::rng::SplitMix64;
 
 /// How far each change goes. The defaults keep a variant recognisably its source clip: the
 /// nearest neighbours of a variant are variants of the same clip, as in a library of takes.

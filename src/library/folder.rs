@@ -1,7 +1,9 @@
 //! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
 
-use super::clip::{Clip, LoadOptions, has_extension, load_clip, parse_bvh_text};
-use super::error::{LoadError, LoadErrorKind};
+use super::clip::{Clip, LoadOptions, load_clip};
+use super::labels::read_labels;
+use crate::motion::load::has_extension;
+use crate::motion::{LoadError, LoadErrorKind, parse_bvh_text};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -64,34 +66,6 @@ pub fn motion_files(path: &Path) -> Result<Vec<PathBuf>, LoadError> {
     }
     files.sort();
     Ok(files)
-}
-
-/// Reads `labels.csv` of a folder: file name -> label (column `content`, else the second).
-pub fn read_labels(folder: &Path) -> HashMap<String, String> {
-    let Ok(text) = std::fs::read_to_string(folder.join("labels.csv")) else {
-        return HashMap::new();
-    };
-    parse_labels(&text)
-}
-
-/// Parses the text of a `labels.csv`: file name -> label (column `content`, else the second).
-pub fn parse_labels(text: &str) -> HashMap<String, String> {
-    let mut lines = text.lines();
-    let Some(header) = lines.next() else {
-        return HashMap::new();
-    };
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
-    let file_col = columns.iter().position(|c| *c == "file").unwrap_or(0);
-    let label_col = columns.iter().position(|c| *c == "content").unwrap_or(1);
-    lines
-        .filter_map(|line| {
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            Some((
-                fields.get(file_col)?.to_string(),
-                fields.get(label_col)?.to_string(),
-            ))
-        })
-        .collect()
 }
 
 impl Library {

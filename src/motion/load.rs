@@ -1,12 +1,11 @@
-//! From a file on disk to a clip: a motion, its 14-joint mapping, its bone-angle curves and
-//! its up axis.
+//! From a file on disk to a motion: reading (size-limited, text only), BVH and ASF/AMC parsing,
+//! `.asf` discovery for AMC files; and the up axis of a mapped motion.
 
 use super::error::{LoadError, LoadErrorKind};
 use super::kinematics::pose_frame;
-use super::mapping::{CanonicalJoint, JointMapping, UserMapping, map_joints};
+use super::mapping::{CanonicalJoint, JointMapping};
 use super::text::as_text;
 use super::{Motion, MotionFormat, acclaim, bvh};
-use crate::curve::{BoneAngleCurves, BoneSet};
 use glam::DVec3;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -14,26 +13,20 @@ use std::path::{Path, PathBuf};
 /// Files larger than this are refused before they are read.
 pub const MAX_FILE_BYTES: u64 = 4 << 30;
 
-/// How files are read and turned into curves.
+/// How motion files are read: what AMC files need besides their own text.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LoadOptions {
-    /// Overrides the automatic 14-joint mapping.
-    pub mapping: Option<UserMapping>,
+pub struct ReadOptions {
     /// The ASF skeleton for AMC files (else found beside them).
     pub skeleton: Option<PathBuf>,
     /// Frame rate of AMC files, which carry none.
     pub amc_fps: f64,
-    /// The bones whose angles make the curves.
-    pub bones: BoneSet,
 }
 
-impl Default for LoadOptions {
+impl Default for ReadOptions {
     fn default() -> Self {
         Self {
-            mapping: None,
             skeleton: None,
             amc_fps: 120.0,
-            bones: BoneSet::default(),
         }
     }
 }
@@ -76,16 +69,6 @@ impl fmt::Display for UpAxis {
         let name = ["x", "y", "z"].get(self.axis).copied().unwrap_or("?");
         write!(f, "{sign}{name}")
     }
-}
-
-/// A motion ready to search: its rig and frames, the 14-joint mapping, the curves.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Clip {
-    pub motion: Motion,
-    pub mapping: JointMapping,
-    pub curves: BoneAngleCurves,
-    pub up_axis: UpAxis,
-    pub label: Option<String>,
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
@@ -146,7 +129,7 @@ pub fn find_skeleton(amc: &Path) -> Option<PathBuf> {
         .max_by_key(|p| p.file_stem().map_or(0, |s| s.len()))
 }
 
-pub(crate) fn has_extension(path: &Path, ext: &str) -> bool {
+pub fn has_extension(path: &Path, ext: &str) -> bool {
     path.extension()
         .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
 }
@@ -178,7 +161,7 @@ pub fn parse_acclaim_text(
 }
 
 /// Reads an ASF/AMC pair.
-fn load_acclaim(amc_path: &Path, options: &LoadOptions) -> Result<Motion, LoadError> {
+fn load_acclaim(amc_path: &Path, options: &ReadOptions) -> Result<Motion, LoadError> {
     let asf_path = match &options.skeleton {
         Some(p) => p.clone(),
         None => find_skeleton(amc_path).ok_or_else(|| {
@@ -199,7 +182,7 @@ fn load_acclaim(amc_path: &Path, options: &LoadOptions) -> Result<Motion, LoadEr
 }
 
 /// Reads a motion file (`.bvh`, or `.amc` with its `.asf`).
-pub fn load_motion(path: &Path, options: &LoadOptions) -> Result<Motion, LoadError> {
+pub fn load_motion(path: &Path, options: &ReadOptions) -> Result<Motion, LoadError> {
     if has_extension(path, "amc") {
         return load_acclaim(path, options);
     }
@@ -209,44 +192,6 @@ pub fn load_motion(path: &Path, options: &LoadOptions) -> Result<Motion, LoadErr
     let bytes = read_file(path)?;
     let text = as_text(&bytes).map_err(|e| e.in_file(path))?;
     parse_bvh_text(path, text)
-}
-
-impl Clip {
-    /// Maps a motion onto the 14-joint model and computes its curves.
-    pub fn from_motion(motion: Motion, options: &LoadOptions) -> Result<Self, LoadError> {
-        let path = motion.source.clone();
-        let mapping = map_joints(&motion.skeleton, options.mapping.as_ref())
-            .map_err(|kind| LoadError::new(&path, None, kind))?;
-        let curves =
-            BoneAngleCurves::compute(&motion.skeleton, motion.values(), &mapping, &options.bones)
-                .map_err(|e| {
-                LoadError::new(
-                    &path,
-                    None,
-                    LoadErrorKind::ZeroLengthBone {
-                        bone: e.bone,
-                        frame: e.frame,
-                    },
-                )
-            })?;
-        let up_axis = up_axis(&motion, &mapping);
-        Ok(Self {
-            motion,
-            mapping,
-            curves,
-            up_axis,
-            label: None,
-        })
-    }
-
-    /// The file's name (without its folder).
-    pub fn file_name(&self) -> String {
-        self.motion
-            .source
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    }
 }
 
 /// The axis closest to root -> chest in the first frame.
@@ -263,9 +208,4 @@ pub fn up_axis(motion: &Motion, mapping: &JointMapping) -> UpAxis {
         mapping.position(CanonicalJoint::Chest, &positions)
             - mapping.position(CanonicalJoint::Root, &positions),
     )
-}
-
-/// Reads a motion file and turns it into a clip.
-pub fn load_clip(path: &Path, options: &LoadOptions) -> Result<Clip, LoadError> {
-    Clip::from_motion(load_motion(path, options)?, options)
 }

@@ -2,8 +2,19 @@
 //! time. Flexion angles are in degrees, positive forward for hips and shoulders; the BVH
 //! rotation of a channel follows from the rig's axes (x left, y up, z forward).
 
-use super::synth::Variation;
 use std::f64::consts::TAU;
+
+/// The parameters of one motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variation {
+    pub speed: f64,
+    pub amplitude: f64,
+    pub noise: f64,
+    /// Mirrors left and right (a kick or wave with the other side).
+    pub mirrored: bool,
+    /// A seed for the noise and the small per-take offsets.
+    pub seed: u64,
+}
 
 /// One frame: the root position (cm) and, per joint in file order, (Z, X, Y) rotations (deg).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,101 @@
+//! A clip: a motion read from a file, its 14-joint mapping, its bone-angle curves and its up
+//! axis; the options that decide how files become clips.
+
+use crate::curve::{BoneAngleCurves, BoneSet};
+use crate::motion::{
+    JointMapping, LoadError, LoadErrorKind, Motion, ReadOptions, UpAxis, UserMapping, load_motion,
+    map_joints, up_axis,
+};
+use std::path::{Path, PathBuf};
+
+/// How files are read and turned into curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadOptions {
+    /// Overrides the automatic 14-joint mapping.
+    pub mapping: Option<UserMapping>,
+    /// The ASF skeleton for AMC files (else found beside them).
+    pub skeleton: Option<PathBuf>,
+    /// Frame rate of AMC files, which carry none.
+    pub amc_fps: f64,
+    /// The bones whose angles make the curves.
+    pub bones: BoneSet,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            mapping: None,
+            skeleton: None,
+            amc_fps: 120.0,
+            bones: BoneSet::default(),
+        }
+    }
+}
+
+impl LoadOptions {
+    /// What reading a file needs of these options.
+    pub fn read_options(&self) -> ReadOptions {
+        ReadOptions {
+            skeleton: self.skeleton.clone(),
+            amc_fps: self.amc_fps,
+        }
+    }
+}
+
+/// A motion ready to search: its rig and frames, the 14-joint mapping, the curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clip {
+    pub motion: Motion,
+    pub mapping: JointMapping,
+    pub curves: BoneAngleCurves,
+    pub up_axis: UpAxis,
+    pub label: Option<String>,
+}
+
+impl Clip {
+    /// Maps a motion onto the 14-joint model and computes its curves.
+    pub fn from_motion(motion: Motion, options: &LoadOptions) -> Result<Self, LoadError> {
+        let path = motion.source.clone();
+        let mapping = map_joints(&motion.skeleton, options.mapping.as_ref())
+            .map_err(|kind| LoadError::new(&path, None, kind))?;
+        let curves =
+            BoneAngleCurves::compute(&motion.skeleton, motion.values(), &mapping, &options.bones)
+                .map_err(|e| {
+                LoadError::new(
+                    &path,
+                    None,
+                    LoadErrorKind::ZeroLengthBone {
+                        bone: e.bone,
+                        frame: e.frame,
+                    },
+                )
+            })?;
+        let up_axis = up_axis(&motion, &mapping);
+        Ok(Self {
+            motion,
+            mapping,
+            curves,
+            up_axis,
+            label: None,
+        })
+    }
+
+    /// The clip's curves with the heading curves after them (see [`crate::curve::heading`]).
+    pub fn with_heading(&self) -> BoneAngleCurves {
+        crate::curve::heading::with_heading(&self.curves, &self.motion, &self.mapping, self.up_axis)
+    }
+
+    /// The file's name (without its folder).
+    pub fn file_name(&self) -> String {
+        self.motion
+            .source
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    }
+}
+
+/// Reads a motion file and turns it into a clip.
+pub fn load_clip(path: &Path, options: &LoadOptions) -> Result<Clip, LoadError> {
+    Clip::from_motion(load_motion(path, &options.read_options())?, options)
+}

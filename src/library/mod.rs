@@ -1,0 +1,14 @@
+//! Libraries of clips: a motion file becomes a [`Clip`] (mapping and curves), a folder a
+//! [`Library`] (loaded in parallel, failures listed, `labels.csv` read), the embedded demo
+//! library, and the persistent feature index that stores search features per folder. Sits
+//! above `motion`, `curve` and `search`; knows nothing of experiments or user interfaces.
+
+pub mod cache;
+pub mod clip;
+pub mod demo;
+pub mod folder;
+pub mod labels;
+
+pub use clip::{Clip, LoadOptions, load_clip};
+pub use folder::{Library, LoadFailure, LoadProgress, motion_files};
+pub use labels::{parse_labels, read_labels};
