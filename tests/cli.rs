@@ -87,3 +87,20 @@ fn a_missing_path_is_a_failed_file_not_a_crash() {
             .contains("/no/such/take.bvh")
     );
 }
+
+#[test]
+fn a_file_that_cannot_be_written_exits_3_naming_it_and_its_cause() {
+    let dir = common::test_data().join("good");
+    let out = "/nonexistent-dir/curves.npy";
+    let (code, _, stderr) = mocurve(&["export-curves", dir.to_str().unwrap(), "--out", out]);
+    assert_eq!(code, 3, "{stderr}");
+    assert!(
+        stderr.starts_with("mocurve: cannot write /nonexistent-dir/curves.npy: "),
+        "{stderr}"
+    );
+    assert_eq!(
+        stderr.lines().count(),
+        1,
+        "the chain is printed once: {stderr}"
+    );
+}

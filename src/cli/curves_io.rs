@@ -2,17 +2,77 @@
 //! `.npy` (shape motions x curves x m, little-endian f64, with the file names in a sidecar
 //! `.files.txt`) or CSV, and read back for leave-one-out 1-NN timing against peers.
 
-use super::UsageError;
+use super::{CliError, EXIT_OK, LoadArgs, load_clips, print_files, print_json};
 use crate::curve::BoneAngleCurves;
-use crate::library::{Library, LoadOptions};
+use crate::library::LoadOptions;
 use crate::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,
 };
+use clap::Args;
 use serde::Serialize;
 use std::fmt::Write as _;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+
+/// `mocurve export-curves DIR --out FILE`.
+#[derive(Args, Debug)]
+pub struct ExportCommand {
+    /// Folder of clips (searched recursively).
+    pub dir: PathBuf,
+    #[arg(long, default_value_t = 128)]
+    pub length: usize,
+    /// Output file: .npy, else CSV.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Add the heading curves.
+    #[arg(long)]
+    pub heading: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+impl ExportCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        let options = self.load.options()?;
+        let set = CurveSet::from_folder(&self.dir, self.length, self.heading, &options)?;
+        print_files(out, &write(&set, &self.out)?)
+    }
+}
+
+/// `mocurve knn CURVES.npy`.
+#[derive(Args, Debug)]
+pub struct KnnCommand {
+    /// A .npy written by export-curves.
+    pub curves: PathBuf,
+    #[arg(long, default_value_t = 50)]
+    pub queries: usize,
+    #[arg(long, default_value_t = 0.2)]
+    pub epsilon: f64,
+    #[arg(long, value_enum, default_value_t = CostMode::Squared)]
+    pub cost: CostMode,
+    #[arg(long, value_enum, default_value_t = BoundMode::Cascade)]
+    pub bound: BoundMode,
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+impl KnnCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        let set = read_npy(&self.curves)?;
+        let report = knn(
+            &set,
+            self.queries,
+            self.epsilon,
+            self.cost,
+            self.bound,
+            self.threads,
+        )?;
+        print_json(out, &report)?;
+        Ok(EXIT_OK)
+    }
+}
 
 /// Curves of many motions at one length, with their file names.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,18 +91,19 @@ impl CurveSet {
         length: usize,
         heading: bool,
         options: &LoadOptions,
-    ) -> Result<Self, UsageError> {
-        if length < 2 {
-            return Err(UsageError("--length must be at least 2".into()));
+    ) -> Result<Self, CliError> {
+        IndexParams {
+            length,
+            ..IndexParams::default()
         }
-        let library = Library::load(dir, options, &|_| {});
-        for failure in &library.failures {
-            eprintln!("mocurve: skipped {}", failure.error);
-        }
-        let first = library
-            .clips
-            .first()
-            .ok_or_else(|| UsageError(format!("{}: no motion loaded", dir.display())))?;
+        .validate()?;
+        let library = load_clips(dir, options)?;
+        let Some(first) = library.clips.first() else {
+            return Err(CliError::usage(format!(
+                "{}: no motion loaded",
+                dir.display()
+            )));
+        };
         let curves_of = |c: &crate::library::Clip| {
             if heading {
                 c.with_heading()
@@ -73,6 +134,9 @@ impl CurveSet {
 
     /// Motion `i` as curves.
     pub fn motion(&self, i: usize) -> Option<BoneAngleCurves> {
+        if self.length == 0 {
+            return None;
+        }
         let k = self.names.len();
         let per = k * self.length;
         let slice = self.values.get(i * per..(i + 1) * per)?;
@@ -127,6 +191,11 @@ impl CurveSet {
         let [n, k, m] = shape[..] else {
             return Err(format!("expected a 3-d array, got shape {shape:?}"));
         };
+        if k == 0 || m < 2 {
+            return Err(format!(
+                "shape ({n}, {k}, {m}): expected at least one curve of at least 2 samples"
+            ));
+        }
         let data = &bytes[10 + len..];
         let count = n
             .checked_mul(k)
@@ -180,25 +249,25 @@ fn sidecar(path: &Path) -> PathBuf {
 }
 
 /// Writes `set` to `out` (`.npy` plus sidecar, or CSV); returns the files written.
-pub fn write(set: &CurveSet, out: &Path) -> Result<Vec<PathBuf>, UsageError> {
-    let fail = |e: std::io::Error| UsageError(format!("{}: {e}", out.display()));
+pub fn write(set: &CurveSet, out: &Path) -> Result<Vec<PathBuf>, CliError> {
     if out.extension().is_some_and(|e| e == "npy") {
-        std::fs::write(out, set.to_npy()).map_err(fail)?;
+        std::fs::write(out, set.to_npy()).map_err(CliError::io("write", out))?;
         let side = sidecar(out);
         let text = format!("{}\n\n{}\n", set.files.join("\n"), set.names.join("\n"));
-        std::fs::write(&side, text).map_err(fail)?;
+        std::fs::write(&side, text).map_err(CliError::io("write", &side))?;
         Ok(vec![out.to_path_buf(), side])
     } else {
-        std::fs::write(out, set.to_csv()).map_err(fail)?;
+        std::fs::write(out, set.to_csv()).map_err(CliError::io("write", out))?;
         Ok(vec![out.to_path_buf()])
     }
 }
 
 /// Reads an `.npy` written by [`write`], with its sidecar.
-pub fn read_npy(path: &Path) -> Result<CurveSet, UsageError> {
-    let fail = |e: String| UsageError(format!("{}: {e}", path.display()));
-    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
-    let side = std::fs::read_to_string(sidecar(path)).map_err(|e| fail(e.to_string()))?;
+pub fn read_npy(path: &Path) -> Result<CurveSet, CliError> {
+    let fail = |e: String| CliError::usage(format!("{}: {e}", path.display()));
+    let bytes = std::fs::read(path).map_err(CliError::io("read", path))?;
+    let side_path = sidecar(path);
+    let side = std::fs::read_to_string(&side_path).map_err(CliError::io("read", &side_path))?;
     let (files, names) = side
         .split_once("\n\n")
         .ok_or_else(|| fail("sidecar without its blank line".into()))?;
@@ -243,7 +312,7 @@ pub fn knn(
     cost: CostMode,
     bound: BoundMode,
     threads: usize,
-) -> Result<KnnReport, UsageError> {
+) -> Result<KnnReport, CliError> {
     let curves: Vec<BoneAngleCurves> = (0..set.motions()).filter_map(|i| set.motion(i)).collect();
     let params = IndexParams {
         length: set.length,
@@ -251,7 +320,7 @@ pub fn knn(
         ..IndexParams::default()
     };
     let started = Instant::now();
-    let index = SearchIndex::build(&curves, params).map_err(|e| UsageError(e.to_string()))?;
+    let index = SearchIndex::build(&curves, params)?;
     let index_seconds = started.elapsed().as_secs_f64();
     let cancel = AtomicBool::new(false);
     let mut answers = Vec::new();
@@ -265,8 +334,7 @@ pub fn knn(
             ..ScanOptions::default()
         };
         let t = Instant::now();
-        let r = scan(&index, &index.motions[q], &options, &cancel, &NoSink)
-            .map_err(|e| UsageError(e.to_string()))?;
+        let r = scan(&index, &index.motions[q], &options, &cancel, &NoSink)?;
         let seconds = t.elapsed().as_secs_f64();
         if let Some(best) = r.matches.first() {
             answers.push(KnnAnswer {
@@ -293,4 +361,43 @@ pub fn knn(
         seconds_per_query_mean: mean,
         answers,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CurveSet;
+
+    fn set(length: usize) -> CurveSet {
+        CurveSet {
+            files: vec!["a".into(), "b".into()],
+            names: vec!["c0".into(), "c1".into()],
+            length,
+            values: (0..2 * 2 * length).map(|v| v as f64).collect(),
+        }
+    }
+
+    #[test]
+    fn npy_round_trips() {
+        let s = set(5);
+        let back = CurveSet::from_npy(&s.to_npy(), s.files.clone(), s.names.clone());
+        assert_eq!(back, Ok(s.clone()));
+        let motion = s.motion(1).map(|m| m.curve(1).to_vec());
+        assert_eq!(motion, Some(vec![15.0, 16.0, 17.0, 18.0, 19.0]));
+    }
+
+    #[test]
+    fn npy_without_samples_or_curves_is_an_error_not_a_panic() {
+        for (length, names) in [(0, 2), (1, 2), (4, 0)] {
+            let mut s = set(length);
+            s.names.truncate(names);
+            if names == 0 {
+                s.values.clear();
+            }
+            let result = CurveSet::from_npy(&s.to_npy(), s.files.clone(), s.names.clone());
+            assert!(
+                result.is_err(),
+                "length {length}, {names} curves: {result:?}"
+            );
+        }
+    }
 }

@@ -2,29 +2,65 @@
 //! printed as a table or JSON; with `--out`, also the confusion matrices (CSV, SVG) and a
 //! markdown summary.
 
-use super::UsageError;
+use super::{CliError, EXIT_OK, LoadArgs, print_json};
 use crate::eval::chart::heat_map;
 use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
 use crate::library::{Library, LoadOptions};
+use crate::search::IndexParams;
+use clap::Args;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// What to evaluate.
-pub struct EvaluateArgs {
+/// `mocurve evaluate DIR`: what to evaluate.
+#[derive(Args, Debug)]
+pub struct EvaluateCommand {
+    /// Folder of clips (searched recursively).
     pub dir: PathBuf,
+    /// A CSV with a `file` column and a label column (default: labels.csv beside clips).
+    #[arg(long, value_name = "CSV")]
     pub labels: Option<PathBuf>,
+    /// The label column.
+    #[arg(long, default_value = "content")]
     pub label_column: String,
+    /// Precision at these k, comma-separated.
+    #[arg(long = "k", default_value = "1,5,10", value_delimiter = ',')]
     pub ks: Vec<usize>,
+    /// Working length m.
+    #[arg(long, default_value_t = 128)]
     pub length: usize,
+    /// Band: r = floor(epsilon * m).
+    #[arg(long, default_value_t = 0.2)]
     pub epsilon: f64,
+    /// Also write confusion matrices (CSV, SVG) and evaluation.md here.
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Print JSON (one object per method) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+impl EvaluateCommand {
+    pub fn run(&self, out: &mut dyn std::io::Write) -> Result<u8, CliError> {
+        let options = self.load.options()?;
+        let (scores, clips) = run(self, &options)?;
+        if self.json {
+            print_json(out, &scores)?;
+        } else {
+            write!(out, "{}", table(&scores, clips)).map_err(CliError::stdout)?;
+        }
+        if let Some(dir) = &self.out {
+            write_outputs(&scores, clips, dir).map_err(CliError::io("write into", dir))?;
+        }
+        Ok(EXIT_OK)
+    }
 }
 
 /// Reads `file -> label` from a CSV with a header naming `file` and `column`.
-pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, String>, UsageError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, String>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(CliError::io("read", path))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
@@ -34,7 +70,7 @@ pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, St
         .collect();
     let find = |name: &str| {
         header.iter().position(|c| *c == name).ok_or_else(|| {
-            UsageError(format!(
+            CliError::usage(format!(
                 "{}:1: no column {name:?} (columns: {})",
                 path.display(),
                 header.join(", ")
@@ -54,12 +90,18 @@ pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, St
 }
 
 /// Runs every method; returns the scores and how many clips were labelled.
-pub fn run(args: &EvaluateArgs, options: &LoadOptions) -> Result<(Vec<Scores>, usize), UsageError> {
-    if args.length < 2 {
-        return Err(UsageError("--length must be at least 2".into()));
+pub fn run(
+    args: &EvaluateCommand,
+    options: &LoadOptions,
+) -> Result<(Vec<Scores>, usize), CliError> {
+    IndexParams {
+        length: args.length,
+        epsilon: args.epsilon,
+        ..IndexParams::default()
     }
+    .validate()?;
     if args.ks.is_empty() || args.ks.contains(&0) {
-        return Err(UsageError("--k: every k must be at least 1".into()));
+        return Err(CliError::usage("--k: every k must be at least 1"));
     }
     let library = Library::load(&args.dir, options, &|_| {});
     for failure in &library.failures {
@@ -82,7 +124,7 @@ pub fn run(args: &EvaluateArgs, options: &LoadOptions) -> Result<(Vec<Scores>, u
         })
         .collect();
     if items.len() < 2 {
-        return Err(UsageError(format!(
+        return Err(CliError::usage(format!(
             "{}: fewer than two labelled clips (labels from a `file,{}` CSV)",
             args.dir.display(),
             args.label_column

@@ -1,8 +1,9 @@
 //! `mocurve inspect`: what each motion file holds, as a table or as JSON.
 
-use super::{EXIT_OK, EXIT_SOME_FAILED};
+use super::{CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs};
 use crate::library::motion_files;
 use crate::library::{Clip, Library, LoadFailure, LoadOptions, LoadProgress};
+use clap::Args;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
@@ -84,6 +85,27 @@ impl InspectRecord {
             curves: Vec::new(),
             error: Some(error),
         }
+    }
+}
+
+/// `mocurve inspect PATH...`.
+#[derive(Args, Debug)]
+pub struct InspectCommand {
+    /// Files (.bvh, .amc) or folders (searched recursively).
+    #[arg(required = true)]
+    pub paths: Vec<PathBuf>,
+    /// Print JSON: one object per file.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+impl InspectCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        let options = self.load.options()?;
+        let records = inspect_paths(&self.paths, &options);
+        print(&records, self.json, out).map_err(CliError::stdout)
     }
 }
 

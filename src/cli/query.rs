@@ -1,34 +1,83 @@
 //! `mocurve query`: the nearest motions to a query clip (or a frame range of one).
 
-use super::{EXIT_OK, EXIT_SOME_FAILED, UsageError};
+use super::{CacheArgs, CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs};
 use crate::library::cache::{CacheError, FeatureCache};
-use crate::library::{Library, LoadOptions, load_clip};
+use crate::library::{Clip, Library, LoadFailure, LoadOptions, load_clip};
 use crate::search::{
-    BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, SearchError,
-    SearchIndex, scan,
+    BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, ScanResult,
+    SearchError, SearchIndex, scan,
 };
+use clap::Args;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// Everything `query` was asked.
-#[derive(Debug, Clone)]
-pub struct QueryArgs {
+/// `mocurve query --library PATH --query FILE`: everything `query` is asked.
+#[derive(Args, Debug)]
+pub struct QueryCommand {
+    /// The library: a folder (searched recursively) or one file.
+    #[arg(long, value_name = "PATH")]
     pub library: PathBuf,
+    /// The query clip.
+    #[arg(long, value_name = "FILE")]
     pub query: PathBuf,
-    pub frames: Option<(usize, usize)>,
-    pub kind: QueryKind,
-    pub params: IndexParams,
+    /// Use frames A..B of the query (end exclusive).
+    #[arg(long, value_name = "A..B", value_parser = parse_frames)]
+    pub query_frames: Option<(usize, usize)>,
+    /// How many nearest motions.
+    #[arg(short = 'k', default_value_t = 1, conflicts_with = "range")]
+    pub k: usize,
+    /// Every motion within delta instead of the k nearest.
+    #[arg(long)]
+    pub range: bool,
+    /// Working length m.
+    #[arg(long, default_value_t = 128)]
+    pub length: usize,
+    /// Band: r = floor(epsilon * m).
+    #[arg(long, default_value_t = 0.2)]
+    pub epsilon: f64,
+    /// Envelope simplification threshold, degrees.
+    #[arg(long, default_value_t = 5.0)]
+    pub sigma_envelope: f64,
+    /// Curve simplification threshold, degrees.
+    #[arg(long, default_value_t = 10.0)]
+    pub sigma_curve: f64,
+    /// Range threshold, degrees per frame and curve.
+    #[arg(long, default_value_t = 10.0)]
     pub delta: f64,
+    /// The lower bounds that prune (all exact but lowe-paper).
+    #[arg(long, value_enum, default_value_t = BoundMode::Cascade)]
     pub bound: BoundMode,
+    /// The cost of matching two samples (SPEC §3).
+    #[arg(long, value_enum, default_value_t = CostMode::Paper)]
     pub cost: CostMode,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Keep the query's own file among the results.
+    #[arg(long)]
     pub include_self: bool,
-    /// Add the heading curves (`curve::heading`) to the ten bone angles.
+    /// Add four heading curves (travel direction, turn rate, facing) to the ten bone
+    /// angles, so walks to the left and right differ (beyond the paper).
+    #[arg(long)]
     pub heading: bool,
-    /// Where the feature index lives (None: no index, load every file).
-    pub cache_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub cache: CacheArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+/// A library ready to scan, with what the report needs of each motion.
+struct Opened {
+    files: Vec<PathBuf>,
+    labels: Vec<Option<String>>,
+    failures: Vec<LoadFailure>,
+    index: SearchIndex,
+    index_info: Option<IndexInfo>,
 }
 
 #[derive(Debug, Serialize)]
@@ -85,7 +134,7 @@ pub struct StatsInfo {
     pub index: Option<IndexInfo>,
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct IndexInfo {
     pub reused: usize,
     pub parsed: usize,
@@ -93,12 +142,8 @@ pub struct IndexInfo {
 }
 
 /// Parses `A..B` (end exclusive).
-pub fn parse_frames(text: &str) -> Result<(usize, usize), UsageError> {
-    let bad = || {
-        UsageError(format!(
-            "--query-frames {text}: expected A..B, e.g. 10..120"
-        ))
-    };
+pub fn parse_frames(text: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("expected A..B, e.g. 10..120, not {text:?}");
     let (a, b) = text.split_once("..").ok_or_else(bad)?;
     Ok((
         a.trim().parse().map_err(|_| bad())?,
@@ -113,165 +158,186 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Runs the query; the error is a usage error (bad parameters, unreadable query).
-pub fn run(args: &QueryArgs, options: &LoadOptions) -> Result<(QueryReport, u8), UsageError> {
-    args.params
-        .validate()
-        .map_err(|e| UsageError(e.to_string()))?;
-    let query_clip = load_clip(&args.query, options).map_err(|e| UsageError(e.to_string()))?;
-    let frames = query_clip.curves.len();
-    let (start, end) = args.frames.unwrap_or((0, frames));
-    if start >= end || end > frames || end - start < 2 {
-        return Err(UsageError(
-            SearchError::QueryRange { start, end, frames }.to_string(),
-        ));
+impl QueryCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        let options = self.load.options()?;
+        let (report, code) = self.report(&options)?;
+        print(&report, self.json, out).map_err(CliError::stdout)?;
+        Ok(code)
     }
-    // The library: through the feature index when there is a cache (not with --heading, whose
-    // curves need the motions), else loaded afresh.
-    let cached = match (&args.cache_dir, args.heading) {
-        (Some(dir), false) => Some(
-            FeatureCache::new(dir)
-                .open(&args.library, options, args.params)
-                .map_err(|e| UsageError(e.to_string()))?,
-        ),
-        _ => None,
-    };
-    let index_info = cached.as_ref().map(|c| IndexInfo {
-        reused: c.report.reused,
-        parsed: c.report.parsed,
-        rebuilt: c.report.rebuilt.as_ref().map(ToString::to_string),
-    });
-    let (files, labels, failures, index) = match cached {
-        Some(c) => {
+
+    fn params(&self) -> IndexParams {
+        IndexParams {
+            length: self.length,
+            epsilon: self.epsilon,
+            sigma_envelope: self.sigma_envelope,
+            sigma_curve: self.sigma_curve,
+        }
+    }
+
+    fn kind(&self) -> QueryKind {
+        if self.range {
+            QueryKind::Range
+        } else {
+            QueryKind::Nearest(self.k)
+        }
+    }
+
+    /// The curves of a clip that this query compares: the bone angles, and the heading curves
+    /// when asked.
+    fn curves_of(&self, clip: &Clip) -> crate::curve::BoneAngleCurves {
+        if self.heading {
+            clip.with_heading()
+        } else {
+            clip.curves.clone()
+        }
+    }
+
+    /// Runs the query; returns its report and the exit code (1 when some files failed).
+    pub fn report(&self, options: &LoadOptions) -> Result<(QueryReport, u8), CliError> {
+        let params = self.params();
+        params.validate()?;
+        let query_clip = load_clip(&self.query, options)?;
+        let frames = query_clip.curves.len();
+        let (start, end) = self.query_frames.unwrap_or((0, frames));
+        if start >= end || end > frames || end - start < 2 {
+            return Err(SearchError::QueryRange { start, end, frames }.into());
+        }
+        if !self.library.exists() {
+            return Err(CliError::usage(format!(
+                "{}: no such file or directory",
+                self.library.display()
+            )));
+        }
+        let opened = self.open(options, params)?;
+        if opened.index.is_empty() {
+            return Err(CliError::usage(format!(
+                "{}: {} ({} files failed)",
+                self.library.display(),
+                SearchError::EmptyLibrary,
+                opened.failures.len()
+            )));
+        }
+        let query = MotionFeatures::new(&self.curves_of(&query_clip).slice(start..end), &params);
+        let exclude = if self.include_self {
+            Vec::new()
+        } else {
+            (0..opened.files.len())
+                .filter(|&i| same_file(&opened.files[i], &self.query))
+                .collect()
+        };
+        let scan_options = ScanOptions {
+            kind: self.kind(),
+            bound: self.bound,
+            cost: self.cost,
+            delta: self.delta,
+            threads: self.threads,
+            exclude,
+            ..ScanOptions::default()
+        };
+        let result = scan(
+            &opened.index,
+            &query,
+            &scan_options,
+            &AtomicBool::new(false),
+            &NoSink,
+        )?;
+        let code = if opened.failures.is_empty() {
+            EXIT_OK
+        } else {
+            EXIT_SOME_FAILED
+        };
+        Ok((self.report_of(&opened, &result, [start, end]), code))
+    }
+
+    /// The library: through the feature index when there is a cache (not with --heading, whose
+    /// curves need the motions), else loaded afresh.
+    fn open(&self, options: &LoadOptions, params: IndexParams) -> Result<Opened, CliError> {
+        if let (Some(dir), false) = (self.cache.dir(), self.heading) {
+            let c = FeatureCache::new(dir).open(&self.library, options, params)?;
             if let Some(reason) = &c.report.rebuilt
                 && *reason != CacheError::Missing
             {
                 eprintln!("mocurve: feature index rebuilt: {reason}");
             }
-            let files: Vec<PathBuf> = c.entries.iter().map(|e| e.path.clone()).collect();
-            (files, c.labels, c.failures, c.index)
+            return Ok(Opened {
+                files: c.entries.iter().map(|e| e.path.clone()).collect(),
+                labels: c.labels,
+                failures: c.failures,
+                index: c.index,
+                index_info: Some(IndexInfo {
+                    reused: c.report.reused,
+                    parsed: c.report.parsed,
+                    rebuilt: c.report.rebuilt.as_ref().map(ToString::to_string),
+                }),
+            });
         }
-        None => {
-            let library = Library::load(&args.library, options, &|_| {});
-            let curves: Vec<_> = library
-                .clips
-                .iter()
-                .map(|clip| {
-                    if args.heading {
-                        clip.with_heading()
-                    } else {
-                        clip.curves.clone()
-                    }
-                })
-                .collect();
-            let index =
-                SearchIndex::build(&curves, args.params).map_err(|e| UsageError(e.to_string()))?;
-            let files = library
+        let library = Library::load(&self.library, options, &|_| {});
+        let curves: Vec<_> = library.clips.iter().map(|c| self.curves_of(c)).collect();
+        Ok(Opened {
+            index: SearchIndex::build(&curves, params)?,
+            files: library
                 .clips
                 .iter()
                 .map(|c| c.motion.source.clone())
-                .collect();
-            let labels = library.clips.iter().map(|c| c.label.clone()).collect();
-            (files, labels, library.failures, index)
-        }
-    };
-    if index.is_empty() {
-        return Err(UsageError(format!(
-            "{}: {} ({} files failed)",
-            args.library.display(),
-            SearchError::EmptyLibrary,
-            failures.len()
-        )));
+                .collect(),
+            labels: library.clips.iter().map(|c| c.label.clone()).collect(),
+            failures: library.failures,
+            index_info: None,
+        })
     }
-    let query_curves = if args.heading {
-        query_clip.with_heading()
-    } else {
-        query_clip.curves.clone()
-    };
-    let query = MotionFeatures::new(&query_curves.slice(start..end), &args.params);
-    let exclude = if args.include_self {
-        Vec::new()
-    } else {
-        files
+
+    /// The report of a finished scan.
+    fn report_of(&self, opened: &Opened, result: &ScanResult, frames: [usize; 2]) -> QueryReport {
+        let matches = result
+            .matches
             .iter()
             .enumerate()
-            .filter(|(_, f)| same_file(f, &args.query))
-            .map(|(i, _)| i)
-            .collect()
-    };
-    let scan_options = ScanOptions {
-        kind: args.kind,
-        bound: args.bound,
-        cost: args.cost,
-        delta: args.delta,
-        threads: args.threads,
-        exclude,
-        ..ScanOptions::default()
-    };
-    let result = scan(
-        &index,
-        &query,
-        &scan_options,
-        &AtomicBool::new(false),
-        &NoSink,
-    )
-    .map_err(|e| UsageError(e.to_string()))?;
-    let matches = result
-        .matches
-        .iter()
-        .enumerate()
-        .filter_map(|(rank, m)| {
-            Some(MatchInfo {
-                rank: rank + 1,
-                file: files.get(m.motion)?.display().to_string(),
-                label: labels.get(m.motion).cloned().flatten(),
-                distance: m.distance,
-                lower_bound: m.lower_bound,
+            .filter_map(|(rank, m)| {
+                Some(MatchInfo {
+                    rank: rank + 1,
+                    file: opened.files.get(m.motion)?.display().to_string(),
+                    label: opened.labels.get(m.motion).cloned().flatten(),
+                    distance: m.distance,
+                    lower_bound: m.lower_bound,
+                })
             })
-        })
-        .collect();
-    let report = QueryReport {
-        query: QueryInfo {
-            file: args.query.display().to_string(),
-            frames: [start, end],
-        },
-        params: ParamsInfo {
-            length: args.params.length,
-            epsilon: args.params.epsilon,
-            band: args.params.band(),
-            sigma_envelope: args.params.sigma_envelope,
-            sigma_curve: args.params.sigma_curve,
-            delta: args.delta,
-            k: match args.kind {
-                QueryKind::Nearest(k) => Some(k),
-                QueryKind::Range => None,
+            .collect();
+        let params = self.params();
+        QueryReport {
+            query: QueryInfo {
+                file: self.query.display().to_string(),
+                frames,
             },
-            range: args.kind == QueryKind::Range,
-            bound: args.bound.name(),
-            cost: args.cost.name(),
-            threads: args.threads,
-            include_self: args.include_self,
-            heading: args.heading,
-        },
-        matches,
-        stats: StatsInfo {
-            motions: result.stats.motions,
-            full_dtw: result.stats.full_dtw,
-            pruned_by_bound: result.stats.pruned_by_order + result.stats.pruned_by_bound,
-            abandoned: result.stats.abandoned,
-            pruning_power: result.stats.pruning_power,
-            elapsed_ms: result.stats.elapsed_ms,
-            exact: result.exact,
-            failed_files: failures.iter().map(|f| f.to_string()).collect(),
-            index: index_info,
-        },
-    };
-    let code = if failures.is_empty() {
-        EXIT_OK
-    } else {
-        EXIT_SOME_FAILED
-    };
-    Ok((report, code))
+            params: ParamsInfo {
+                length: params.length,
+                epsilon: params.epsilon,
+                band: params.band(),
+                sigma_envelope: params.sigma_envelope,
+                sigma_curve: params.sigma_curve,
+                delta: self.delta,
+                k: (!self.range).then_some(self.k),
+                range: self.range,
+                bound: self.bound.name(),
+                cost: self.cost.name(),
+                threads: self.threads,
+                include_self: self.include_self,
+                heading: self.heading,
+            },
+            matches,
+            stats: StatsInfo {
+                motions: result.stats.motions,
+                full_dtw: result.stats.full_dtw,
+                pruned_by_bound: result.stats.pruned_by_order + result.stats.pruned_by_bound,
+                abandoned: result.stats.abandoned,
+                pruning_power: result.stats.pruning_power,
+                elapsed_ms: result.stats.elapsed_ms,
+                exact: result.exact,
+                failed_files: opened.failures.iter().map(|f| f.to_string()).collect(),
+                index: opened.index_info.clone(),
+            },
+        }
+    }
 }
 
 /// Prints a report as JSON or as a table.

@@ -1,10 +1,67 @@
 //! `mocurve scale DIR`: the large-library benchmark of [`crate::eval::scale`], printed as a
 //! table or JSON.
 
-use super::UsageError;
+use super::{CliError, EXIT_OK, LoadArgs, print_json};
 use crate::eval::scale::{ScaleConfig, ScaleReport};
 use crate::library::LoadOptions;
-use std::path::Path;
+use crate::search::{BoundMode, CostMode, IndexParams};
+use clap::Args;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `mocurve scale DIR`.
+#[derive(Args, Debug)]
+pub struct ScaleCommand {
+    /// Folder of source clips (searched recursively).
+    pub dir: PathBuf,
+    #[arg(long, default_value_t = 100_000)]
+    pub count: usize,
+    #[arg(long, default_value_t = 50)]
+    pub queries: usize,
+    /// Queries also answered by brute force (which must agree).
+    #[arg(long, default_value_t = 3)]
+    pub check: usize,
+    #[arg(long, default_value_t = 128)]
+    pub length: usize,
+    #[arg(long, default_value_t = 0.2)]
+    pub epsilon: f64,
+    #[arg(long, value_enum, default_value_t = BoundMode::Cascade)]
+    pub bound: BoundMode,
+    #[arg(long, value_enum, default_value_t = CostMode::Paper)]
+    pub cost: CostMode,
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+impl ScaleCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        let options = self.load.options()?;
+        let config = ScaleConfig {
+            count: self.count,
+            queries: self.queries,
+            check: self.check,
+            seed: self.seed,
+            threads: self.threads,
+            index: IndexParams {
+                length: self.length,
+                epsilon: self.epsilon,
+                ..IndexParams::default()
+            },
+            bound: self.bound,
+            cost: self.cost,
+            ..Default::default()
+        };
+        run(&self.dir, &config, &options, self.json, out)?;
+        Ok(EXIT_OK)
+    }
+}
 
 fn mib(bytes: u64) -> String {
     format!("{:.1} MiB", bytes as f64 / (1024.0 * 1024.0))
@@ -69,21 +126,21 @@ pub fn run(
     config: &ScaleConfig,
     options: &LoadOptions,
     json: bool,
-) -> Result<(), UsageError> {
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     if config.count == 0 {
-        return Err(UsageError("--count must be at least 1".into()));
+        return Err(CliError::usage("--count must be at least 1"));
     }
+    config.index.validate()?;
     let (sources, _) = super::synth::sources(dir, options)?;
-    let report = crate::eval::scale::run(&sources, config, &|phase| eprintln!("mocurve: {phase}"))
-        .map_err(|e| UsageError(e.to_string()))?;
+    let report = crate::eval::scale::run(&sources, config, &|phase| eprintln!("mocurve: {phase}"))?;
     if json {
-        let text = serde_json::to_string_pretty(&report).map_err(|e| UsageError(e.to_string()))?;
-        println!("{text}");
+        print_json(out, &report)?;
     } else {
-        println!("{}", table(&report));
+        writeln!(out, "{}", table(&report)).map_err(CliError::stdout)?;
     }
     if report.agreed != report.checked {
-        return Err(UsageError(format!(
+        return Err(CliError::usage(format!(
             "only {} of {} answers agree with brute force",
             report.agreed, report.checked
         )));

@@ -1,52 +1,91 @@
 //! `mocurve synth OUT_DIR`: writes the procedural demo library (BVH files and labels.csv).
 
-use super::UsageError;
-use crate::synth::{demo_library, labels_csv};
-use std::path::Path;
+use super::{CliError, EXIT_OK, LoadArgs, load_clips, print_files};
+use crate::curve::BoneAngleCurves;
+use crate::library::LoadOptions;
+use crate::search::IndexParams;
+use crate::synth::{DEMO_SEED, demo_library, labels_csv};
+use clap::Args;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `mocurve synth OUT [--from DIR]`.
+#[derive(Args, Debug)]
+pub struct SynthCommand {
+    /// Folder to write (created; must hold nothing but an earlier demo), or with --from the
+    /// .npy or .csv file.
+    pub out: PathBuf,
+    /// Seed of every random choice (the embedded demo uses the default).
+    #[arg(long, default_value_t = DEMO_SEED)]
+    pub seed: u64,
+    /// Build a large library of curves from the clips of this folder.
+    #[arg(long, value_name = "DIR")]
+    pub from: Option<PathBuf>,
+    /// Variants to write (with --from).
+    #[arg(long, default_value_t = 1000, requires = "from")]
+    pub count: usize,
+    /// Working length of the variants (with --from).
+    #[arg(long, default_value_t = 128, requires = "from")]
+    pub length: usize,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+impl SynthCommand {
+    pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        if let Some(dir) = &self.from {
+            let options = self.load.options()?;
+            let files = run_from(dir, self.count, self.length, self.seed, &options, &self.out)?;
+            return print_files(out, &files);
+        }
+        let count = run(&self.out, self.seed)?;
+        writeln!(
+            out,
+            "wrote {count} clips and labels.csv to {}",
+            self.out.display()
+        )
+        .map_err(CliError::stdout)?;
+        Ok(EXIT_OK)
+    }
+}
 
 /// Writes the demo library generated from `seed` into `out` (created if missing); returns the
 /// number of clips written. Refuses to write into a folder that holds other files.
-pub fn run(out: &Path, seed: u64) -> Result<usize, UsageError> {
+pub fn run(out: &Path, seed: u64) -> Result<usize, CliError> {
     let clips = demo_library(seed);
-    let fail = |e: std::io::Error| UsageError(format!("{}: {e}", out.display()));
-    std::fs::create_dir_all(out).map_err(fail)?;
+    let fail = CliError::io("write into", out);
+    std::fs::create_dir_all(out).map_err(&fail)?;
     let ours: Vec<String> = clips
         .iter()
         .map(|c| c.file.clone())
         .chain(["labels.csv".to_string()])
         .collect();
-    for entry in std::fs::read_dir(out).map_err(fail)? {
+    for entry in std::fs::read_dir(out).map_err(&fail)? {
         let name = entry
-            .map_err(fail)?
+            .map_err(&fail)?
             .file_name()
             .to_string_lossy()
             .to_string();
         if !ours.contains(&name) {
-            return Err(UsageError(format!(
+            return Err(CliError::usage(format!(
                 "{}: holds {name}, which synth did not write; choose an empty folder",
                 out.display()
             )));
         }
     }
     for clip in &clips {
-        std::fs::write(out.join(&clip.file), &clip.bvh).map_err(fail)?;
+        std::fs::write(out.join(&clip.file), &clip.bvh).map_err(&fail)?;
     }
-    std::fs::write(out.join("labels.csv"), labels_csv(&clips)).map_err(fail)?;
+    std::fs::write(out.join("labels.csv"), labels_csv(&clips)).map_err(&fail)?;
     Ok(clips.len())
 }
 
 /// The curves of every clip of `dir`, for the variant generator; skipped files are reported.
 pub fn sources(
     dir: &Path,
-    options: &crate::library::LoadOptions,
-) -> Result<(Vec<crate::curve::BoneAngleCurves>, Vec<String>), UsageError> {
-    let library = crate::library::Library::load(dir, options, &|_| {});
-    for failure in &library.failures {
-        eprintln!("mocurve: skipped {}", failure.error);
-    }
-    if library.clips.is_empty() {
-        return Err(UsageError(format!("{}: no motion loaded", dir.display())));
-    }
+    options: &LoadOptions,
+) -> Result<(Vec<BoneAngleCurves>, Vec<String>), CliError> {
+    let library = load_clips(dir, options)?;
     let names = library.clips.iter().map(|c| c.file_name()).collect();
     Ok((library.clips.into_iter().map(|c| c.curves).collect(), names))
 }
@@ -59,15 +98,17 @@ pub fn run_from(
     count: usize,
     length: usize,
     seed: u64,
-    options: &crate::library::LoadOptions,
+    options: &LoadOptions,
     out: &Path,
-) -> Result<Vec<std::path::PathBuf>, UsageError> {
+) -> Result<Vec<PathBuf>, CliError> {
     use crate::synth::variants::{VariantParams, variant};
-    if length < 2 {
-        return Err(UsageError("--length must be at least 2".into()));
+    IndexParams {
+        length,
+        ..IndexParams::default()
     }
+    .validate()?;
     if count == 0 {
-        return Err(UsageError("--count must be at least 1".into()));
+        return Err(CliError::usage("--count must be at least 1"));
     }
     let (clips, files) = sources(dir, options)?;
     let params = VariantParams {

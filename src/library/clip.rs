@@ -8,8 +8,9 @@ use crate::motion::{
 };
 use std::path::{Path, PathBuf};
 
-/// How files are read and turned into curves.
-#[derive(Debug, Clone, PartialEq)]
+/// How files are read and turned into curves. Serialised into the feature index, which is
+/// reused only for the same options.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LoadOptions {
     /// Overrides the automatic 14-joint mapping.
     pub mapping: Option<UserMapping>,
