@@ -47,197 +47,25 @@ fn parse_hierarchy(cursor: &mut Cursor<'_>) -> Result<Skeleton, ParseError> {
             },
         ));
     }
-    let mut joints: Vec<Joint> = Vec::new();
-    let mut open: Vec<usize> = Vec::new();
-    let mut has_offset: Vec<bool> = Vec::new();
-    let mut values_per_frame = 0usize;
+    let mut hierarchy = Hierarchy::default();
     loop {
         let Some((token, line)) = cursor.next_token() else {
-            let expected = match open.last().and_then(|&j| joints.get(j)) {
-                Some(joint) => format!("'}}' closing joint {}", joint.name),
-                None => "MOTION".to_string(),
-            };
-            return Err(ParseError::at(
-                cursor.line(),
-                LoadErrorKind::UnexpectedEof { expected },
-            ));
+            return Err(hierarchy.unexpected_eof(cursor.line()));
         };
         let keyword = token.to_ascii_uppercase();
         match keyword.as_str() {
-            "ROOT" | "JOINT" => {
-                let is_root = keyword == "ROOT";
-                if is_root && !open.is_empty() {
-                    return Err(syntax(line, "JOINT or '}'", token));
-                }
-                if !is_root && open.is_empty() {
-                    if joints.is_empty() {
-                        return Err(syntax(line, "ROOT before any JOINT", token));
-                    }
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::UnbalancedBraces(
-                            "JOINT outside every joint (a '}' too many before it?)".into(),
-                        ),
-                    ));
-                }
-                if open
-                    .last()
-                    .and_then(|&j| joints.get(j))
-                    .is_some_and(|j| j.end_site)
-                {
-                    return Err(syntax(line, "'}' closing the End Site", token));
-                }
-                let mut name = cursor.rest_of_line().trim();
-                let brace_on_line = name.ends_with('{');
-                if brace_on_line {
-                    name = name.trim_end_matches('{').trim_end();
-                }
-                if name.is_empty() {
-                    return Err(syntax(line, "a joint name", "end of line"));
-                }
-                if joints.len() >= MAX_JOINTS {
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::TooManyJoints { limit: MAX_JOINTS },
-                    ));
-                }
-                let parent = open.last().copied();
-                joints.push(new_joint(name.to_string(), parent, false));
-                has_offset.push(false);
-                open.push(joints.len() - 1);
-                if !brace_on_line {
-                    cursor.expect_exact("{")?;
-                }
-            }
-            "END" => {
-                let Some(&parent) = open.last() else {
-                    return Err(syntax(line, "ROOT", token));
-                };
-                let (site, site_line) = cursor.expect_token("Site")?;
-                if !site.eq_ignore_ascii_case("Site") {
-                    return Err(syntax(site_line, "Site", site));
-                }
-                let parent_name = joints.get(parent).map(|j| j.name.as_str()).unwrap_or("");
-                let name = format!("{parent_name} End Site");
-                if joints.len() >= MAX_JOINTS {
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::TooManyJoints { limit: MAX_JOINTS },
-                    ));
-                }
-                joints.push(new_joint(name, Some(parent), true));
-                has_offset.push(false);
-                open.push(joints.len() - 1);
-                cursor.expect_exact("{")?;
-            }
-            "OFFSET" => {
-                let Some(&current) = open.last() else {
-                    return Err(syntax(line, "ROOT", token));
-                };
-                let mut xyz = [0.0; 3];
-                for value in &mut xyz {
-                    let (text, at) = cursor.expect_token("an OFFSET value")?;
-                    *value = parse_finite(text, at)?;
-                }
-                if has_offset.get(current).copied().unwrap_or(false) {
-                    return Err(syntax(line, "one OFFSET per joint", "a second OFFSET"));
-                }
-                if let (Some(joint), Some(flag)) =
-                    (joints.get_mut(current), has_offset.get_mut(current))
-                {
-                    joint.offset = DVec3::from_array(xyz);
-                    *flag = true;
-                }
-            }
-            "CHANNELS" => {
-                let Some(&current) = open.last() else {
-                    return Err(syntax(line, "ROOT", token));
-                };
-                let (count_text, count_line) = cursor.expect_token("a channel count")?;
-                let count = match count_text.parse::<usize>() {
-                    Ok(n @ (3 | 6)) => n,
-                    _ => {
-                        return Err(ParseError::at(
-                            count_line,
-                            LoadErrorKind::ChannelCount {
-                                count: excerpt(count_text),
-                            },
-                        ));
-                    }
-                };
-                let Some(joint) = joints.get_mut(current) else {
-                    return Err(syntax(line, "ROOT", token));
-                };
-                if joint.end_site {
-                    return Err(syntax(line, "OFFSET (an End Site has no channels)", token));
-                }
-                if !joint.channels.is_empty() {
-                    return Err(syntax(line, "one CHANNELS per joint", "a second CHANNELS"));
-                }
-                for _ in 0..count {
-                    let (name, at) = cursor.expect_token("a channel name")?;
-                    let Some(channel) = Channel::from_bvh_name(name) else {
-                        return Err(ParseError::at(
-                            at,
-                            LoadErrorKind::UnknownChannel {
-                                name: excerpt(name),
-                            },
-                        ));
-                    };
-                    if joint.channels.contains(&channel) {
-                        return Err(ParseError::at(
-                            at,
-                            LoadErrorKind::DuplicateChannel {
-                                name: channel.bvh_name().into(),
-                            },
-                        ));
-                    }
-                    if channel.is_rotation() {
-                        joint.rotation_order.push(joint.channels.len());
-                    }
-                    joint.channels.push(channel);
-                }
-                joint.first_value = values_per_frame;
-                values_per_frame += count;
-            }
-            "}" => {
-                if open.pop().is_none() {
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::UnbalancedBraces("'}' with no open joint".into()),
-                    ));
-                }
-            }
+            "ROOT" | "JOINT" => hierarchy.joint(cursor, token, line, keyword == "ROOT")?,
+            "END" => hierarchy.end_site(cursor, token, line)?,
+            "OFFSET" => hierarchy.offset(cursor, token, line)?,
+            "CHANNELS" => hierarchy.channels(cursor, token, line)?,
+            "}" => hierarchy.close(line)?,
             "{" => {
                 return Err(ParseError::at(
                     line,
                     LoadErrorKind::UnbalancedBraces("'{' with no joint before it".into()),
                 ));
             }
-            "MOTION" => {
-                if let Some(joint) = open.last().and_then(|&j| joints.get(j)) {
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::UnbalancedBraces(format!(
-                            "MOTION while joint {} is still open",
-                            joint.name
-                        )),
-                    ));
-                }
-                if joints.is_empty() {
-                    return Err(ParseError::at(line, LoadErrorKind::NoRoot));
-                }
-                if values_per_frame == 0 {
-                    return Err(ParseError::at(
-                        line,
-                        LoadErrorKind::Skeleton("the hierarchy declares no channels".into()),
-                    ));
-                }
-                return Ok(Skeleton {
-                    joints,
-                    values_per_frame,
-                });
-            }
+            "MOTION" => return hierarchy.finish(line),
             _ => {
                 return Err(syntax(
                     line,
@@ -247,6 +75,244 @@ fn parse_hierarchy(cursor: &mut Cursor<'_>) -> Result<Skeleton, ParseError> {
             }
         }
     }
+}
+
+/// The HIERARCHY section read so far: one method per keyword.
+#[derive(Default)]
+struct Hierarchy {
+    joints: Vec<Joint>,
+    /// The joints whose '}' has not come yet, outermost first.
+    open: Vec<usize>,
+    /// Per joint, whether its OFFSET has been read.
+    has_offset: Vec<bool>,
+    values_per_frame: usize,
+}
+
+impl Hierarchy {
+    /// The innermost open joint.
+    fn current(&self) -> Option<&Joint> {
+        self.open.last().and_then(|&j| self.joints.get(j))
+    }
+
+    /// The error for text ending inside the hierarchy.
+    fn unexpected_eof(&self, line: usize) -> ParseError {
+        let expected = match self.current() {
+            Some(joint) => format!("'}}' closing joint {}", joint.name),
+            None => "MOTION".to_string(),
+        };
+        ParseError::at(line, LoadErrorKind::UnexpectedEof { expected })
+    }
+
+    /// Adds a joint under the innermost open one and opens it.
+    fn push(&mut self, joint: Joint, line: usize) -> Result<(), ParseError> {
+        if self.joints.len() >= MAX_JOINTS {
+            return Err(ParseError::at(
+                line,
+                LoadErrorKind::TooManyJoints { limit: MAX_JOINTS },
+            ));
+        }
+        self.joints.push(joint);
+        self.has_offset.push(false);
+        self.open.push(self.joints.len() - 1);
+        Ok(())
+    }
+
+    /// `ROOT name {` or `JOINT name {` (the brace on the same line or the next).
+    fn joint(
+        &mut self,
+        cursor: &mut Cursor<'_>,
+        token: &str,
+        line: usize,
+        is_root: bool,
+    ) -> Result<(), ParseError> {
+        if is_root && !self.open.is_empty() {
+            return Err(syntax(line, "JOINT or '}'", token));
+        }
+        if !is_root && self.open.is_empty() {
+            if self.joints.is_empty() {
+                return Err(syntax(line, "ROOT before any JOINT", token));
+            }
+            return Err(ParseError::at(
+                line,
+                LoadErrorKind::UnbalancedBraces(
+                    "JOINT outside every joint (a '}' too many before it?)".into(),
+                ),
+            ));
+        }
+        if self.current().is_some_and(|j| j.end_site) {
+            return Err(syntax(line, "'}' closing the End Site", token));
+        }
+        let mut name = cursor.rest_of_line().trim();
+        let brace_on_line = name.ends_with('{');
+        if brace_on_line {
+            name = name.trim_end_matches('{').trim_end();
+        }
+        if name.is_empty() {
+            return Err(syntax(line, "a joint name", "end of line"));
+        }
+        let parent = self.open.last().copied();
+        self.push(new_joint(name.to_string(), parent, false), line)?;
+        if !brace_on_line {
+            cursor.expect_exact("{")?;
+        }
+        Ok(())
+    }
+
+    /// `End Site {`.
+    fn end_site(
+        &mut self,
+        cursor: &mut Cursor<'_>,
+        token: &str,
+        line: usize,
+    ) -> Result<(), ParseError> {
+        let Some(&parent) = self.open.last() else {
+            return Err(syntax(line, "ROOT", token));
+        };
+        let (site, site_line) = cursor.expect_token("Site")?;
+        if !site.eq_ignore_ascii_case("Site") {
+            return Err(syntax(site_line, "Site", site));
+        }
+        let parent_name = self
+            .joints
+            .get(parent)
+            .map(|j| j.name.as_str())
+            .unwrap_or("");
+        let name = format!("{parent_name} End Site");
+        self.push(new_joint(name, Some(parent), true), line)?;
+        cursor.expect_exact("{")?;
+        Ok(())
+    }
+
+    /// `OFFSET x y z`, once per joint.
+    fn offset(
+        &mut self,
+        cursor: &mut Cursor<'_>,
+        token: &str,
+        line: usize,
+    ) -> Result<(), ParseError> {
+        let Some(&current) = self.open.last() else {
+            return Err(syntax(line, "ROOT", token));
+        };
+        let mut xyz = [0.0; 3];
+        for value in &mut xyz {
+            let (text, at) = cursor.expect_token("an OFFSET value")?;
+            *value = parse_finite(text, at)?;
+        }
+        if self.has_offset.get(current).copied().unwrap_or(false) {
+            return Err(syntax(line, "one OFFSET per joint", "a second OFFSET"));
+        }
+        if let (Some(joint), Some(flag)) = (
+            self.joints.get_mut(current),
+            self.has_offset.get_mut(current),
+        ) {
+            joint.offset = DVec3::from_array(xyz);
+            *flag = true;
+        }
+        Ok(())
+    }
+
+    /// `CHANNELS n name...` (n is 3 or 6), once per joint and never in an End Site.
+    fn channels(
+        &mut self,
+        cursor: &mut Cursor<'_>,
+        token: &str,
+        line: usize,
+    ) -> Result<(), ParseError> {
+        let Some(&current) = self.open.last() else {
+            return Err(syntax(line, "ROOT", token));
+        };
+        let (count_text, count_line) = cursor.expect_token("a channel count")?;
+        let count = match count_text.parse::<usize>() {
+            Ok(n @ (3 | 6)) => n,
+            _ => {
+                return Err(ParseError::at(
+                    count_line,
+                    LoadErrorKind::ChannelCount {
+                        count: excerpt(count_text),
+                    },
+                ));
+            }
+        };
+        let Some(joint) = self.joints.get_mut(current) else {
+            return Err(syntax(line, "ROOT", token));
+        };
+        if joint.end_site {
+            return Err(syntax(line, "OFFSET (an End Site has no channels)", token));
+        }
+        if !joint.channels.is_empty() {
+            return Err(syntax(line, "one CHANNELS per joint", "a second CHANNELS"));
+        }
+        for _ in 0..count {
+            let (name, at) = cursor.expect_token("a channel name")?;
+            add_channel(joint, name, at)?;
+        }
+        joint.first_value = self.values_per_frame;
+        self.values_per_frame += count;
+        Ok(())
+    }
+
+    /// `}` closing the innermost open joint.
+    fn close(&mut self, line: usize) -> Result<(), ParseError> {
+        if self.open.pop().is_none() {
+            return Err(ParseError::at(
+                line,
+                LoadErrorKind::UnbalancedBraces("'}' with no open joint".into()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `MOTION`: the hierarchy is complete if every joint is closed and it has channels.
+    fn finish(self, line: usize) -> Result<Skeleton, ParseError> {
+        if let Some(joint) = self.current() {
+            return Err(ParseError::at(
+                line,
+                LoadErrorKind::UnbalancedBraces(format!(
+                    "MOTION while joint {} is still open",
+                    joint.name
+                )),
+            ));
+        }
+        if self.joints.is_empty() {
+            return Err(ParseError::at(line, LoadErrorKind::NoRoot));
+        }
+        if self.values_per_frame == 0 {
+            return Err(ParseError::at(
+                line,
+                LoadErrorKind::Skeleton("the hierarchy declares no channels".into()),
+            ));
+        }
+        Ok(Skeleton {
+            joints: self.joints,
+            values_per_frame: self.values_per_frame,
+        })
+    }
+}
+
+/// Appends the channel `name` (read at line `at`) to a joint; a rotation also joins its
+/// rotation order.
+fn add_channel(joint: &mut Joint, name: &str, at: usize) -> Result<(), ParseError> {
+    let Some(channel) = Channel::from_bvh_name(name) else {
+        return Err(ParseError::at(
+            at,
+            LoadErrorKind::UnknownChannel {
+                name: excerpt(name),
+            },
+        ));
+    };
+    if joint.channels.contains(&channel) {
+        return Err(ParseError::at(
+            at,
+            LoadErrorKind::DuplicateChannel {
+                name: channel.bvh_name().into(),
+            },
+        ));
+    }
+    if channel.is_rotation() {
+        joint.rotation_order.push(joint.channels.len());
+    }
+    joint.channels.push(channel);
+    Ok(())
 }
 
 fn new_joint(name: String, parent: Option<usize>, end_site: bool) -> Joint {
