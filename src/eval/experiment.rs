@@ -9,8 +9,8 @@ use crate::eval::dataset::build_set;
 use crate::rng::SplitMix64;
 use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_paper};
 use crate::search::{
-    BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchError, SearchIndex,
-    scan,
+    BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, ScanResult,
+    SearchError, SearchIndex, scan,
 };
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
@@ -190,138 +190,223 @@ pub fn run(
     };
     let cancel = AtomicBool::new(false);
     for &length in &config.lengths {
-        let params = IndexParams {
+        run_length(
+            clips,
+            config,
             length,
-            epsilon: config.epsilon,
-            ..IndexParams::default()
-        };
-        params.validate()?;
-        let set = build_set(clips, config.motions, length, config.seed);
-        let per_motion = set.iter().map(|m| m.clips.len()).sum::<usize>() as f64 / set.len() as f64;
-        results.clips_per_motion.push((length, per_motion));
-        let curves: Vec<BoneAngleCurves> = set.into_iter().map(|m| m.curves).collect();
-        let index = SearchIndex::build(&curves, params)?;
-        results.p1.extend(p1_rows(&index, length, &config.sigmas));
-        progress.step(&format!("length {length}: set and P1"));
-        let mut rng = SplitMix64::new(config.seed ^ length as u64);
-        let chosen: Vec<usize> = rng
-            .permutation(index.len())
-            .into_iter()
-            .take(queries)
-            .collect();
-        let band = params.band();
-        let (mut keogh_ratio, mut levels_ratio, mut pairs) = (0.0, 0.0, 0usize);
-        let mut lowe_ratio = 0.0;
-        let mut nearest_over_mean = 0.0;
-        let mut scratch = Vec::new();
-        for &q in &chosen {
-            let query = &index.motions[q];
-            let mut brute = None;
-            for mode in MODES {
-                let threads = if mode == BoundMode::LowePaper {
-                    1
-                } else {
-                    config.threads
-                };
-                let options = ScanOptions {
-                    kind: QueryKind::Nearest(1),
-                    bound: mode,
-                    cost: CostMode::Paper,
-                    threads,
-                    exclude: vec![q],
-                    ..ScanOptions::default()
-                };
-                let r = scan(&index, query, &options, &cancel, &NoSink)?;
-                let Some(best) = r.matches.first().copied() else {
-                    continue;
-                };
-                if mode == BoundMode::None {
-                    // Tightness from brute force's full distances.
-                    let levels: Vec<TimeLevels> = query
-                        .curves
-                        .iter()
-                        .map(|c| TimeLevels::new(&c.values, band, CostMode::Paper))
-                        .collect();
-                    let (mut sum, mut n) = (0.0, 0usize);
-                    for (c, outcome) in r.outcomes.iter().enumerate() {
-                        let Some(d) = outcome.distance.filter(|d| *d > 0.0) else {
-                            continue;
-                        };
-                        let candidate = &index.motions[c];
-                        let (mut k, mut t, mut l) = (0.0, 0.0, 0.0);
-                        for ((qc, cc), lv) in
-                            query.curves.iter().zip(&candidate.curves).zip(&levels)
-                        {
-                            k += lb_keogh(&qc.envelope, &cc.values, CostMode::Paper, f64::INFINITY);
-                            t += lv.bound(&cc.values, CostMode::Paper, &mut scratch);
-                            l += lb_keogh_lowe_paper(&cc.lowe, &qc.lowe);
-                        }
-                        keogh_ratio += k / d;
-                        lowe_ratio += l / d;
-                        levels_ratio += t / d;
-                        pairs += 1;
-                        sum += d;
-                        n += 1;
-                    }
-                    if n > 0 && sum > 0.0 {
-                        nearest_over_mean += best.distance / (sum / n as f64);
-                    }
-                    brute = Some(best);
-                }
-                let Some(oracle) = brute else {
-                    continue;
-                };
-                let dismissed = best.distance > oracle.distance * (1.0 + 1e-9) + 1e-9;
-                results.queries.push(QueryRow {
-                    length,
-                    query: q,
-                    mode: mode.name(),
-                    exact: r.exact,
-                    threads,
-                    answer: best.motion,
-                    distance: best.distance,
-                    brute_answer: oracle.motion,
-                    brute_distance: oracle.distance,
-                    dismissed,
-                    p2: r.stats.pruning_power,
-                    bound_pruned: (r.stats.pruned_by_order + r.stats.pruned_by_bound) as f64
-                        / r.stats.motions.max(1) as f64,
-                    full_dtw: r.stats.full_dtw,
-                    elapsed_ms: r.stats.elapsed_ms,
-                });
-            }
-            progress.step(&format!("length {length}: query {q}"));
-        }
-        results.tightness.push(TightnessRow {
-            length,
-            band,
-            keogh: keogh_ratio / pairs.max(1) as f64,
-            time_levels: levels_ratio / pairs.max(1) as f64,
-            lowe_paper: lowe_ratio / pairs.max(1) as f64,
-            nearest_over_mean: nearest_over_mean / chosen.len().max(1) as f64,
-        });
-        for mode in MODES {
-            let rows: Vec<&QueryRow> = results
-                .queries
-                .iter()
-                .filter(|r| r.length == length && r.mode == mode.name())
-                .collect();
-            let n = rows.len().max(1) as f64;
-            let mut times: Vec<f64> = rows.iter().map(|r| r.elapsed_ms).collect();
-            results.modes.push(ModeRow {
-                length,
-                mode: mode.name(),
-                exact: mode.is_exact(),
-                threads: rows.first().map_or(config.threads, |r| r.threads),
-                queries: rows.len(),
-                p2_mean: rows.iter().map(|r| r.p2).sum::<f64>() / n,
-                bound_pruned_mean: rows.iter().map(|r| r.bound_pruned).sum::<f64>() / n,
-                full_dtw_mean: rows.iter().map(|r| r.full_dtw as f64).sum::<f64>() / n,
-                time_mean_ms: times.iter().sum::<f64>() / n,
-                time_median_ms: median(&mut times),
-                dismissals: rows.iter().filter(|r| r.dismissed).count(),
-            });
-        }
+            queries,
+            &cancel,
+            progress,
+            &mut results,
+        )?;
     }
     Ok(results)
+}
+
+/// One working length: the set and its P1, `queries` queries under every mode, then the
+/// tightness and the per-mode summary of that length.
+fn run_length(
+    clips: &[BoneAngleCurves],
+    config: &ExperimentConfig,
+    length: usize,
+    queries: usize,
+    cancel: &AtomicBool,
+    progress: &dyn Progress,
+    results: &mut ExperimentResults,
+) -> Result<(), SearchError> {
+    let params = IndexParams {
+        length,
+        epsilon: config.epsilon,
+        ..IndexParams::default()
+    };
+    params.validate()?;
+    let set = build_set(clips, config.motions, length, config.seed);
+    let per_motion = set.iter().map(|m| m.clips.len()).sum::<usize>() as f64 / set.len() as f64;
+    results.clips_per_motion.push((length, per_motion));
+    let curves: Vec<BoneAngleCurves> = set.into_iter().map(|m| m.curves).collect();
+    let index = SearchIndex::build(&curves, params)?;
+    results.p1.extend(p1_rows(&index, length, &config.sigmas));
+    progress.step(&format!("length {length}: set and P1"));
+    let mut rng = SplitMix64::new(config.seed ^ length as u64);
+    let chosen: Vec<usize> = rng
+        .permutation(index.len())
+        .into_iter()
+        .take(queries)
+        .collect();
+    let run = LengthRun {
+        index: &index,
+        length,
+        band: params.band(),
+        threads: config.threads,
+        cancel,
+    };
+    let mut sums = TightnessSums::default();
+    for &q in &chosen {
+        run.query(q, &mut sums, &mut results.queries)?;
+        progress.step(&format!("length {length}: query {q}"));
+    }
+    results
+        .tightness
+        .push(sums.row(length, run.band, chosen.len()));
+    for mode in MODES {
+        let row = mode_summary(&results.queries, length, mode, config.threads);
+        results.modes.push(row);
+    }
+    Ok(())
+}
+
+/// What every query at one length shares.
+struct LengthRun<'a> {
+    index: &'a SearchIndex,
+    length: usize,
+    band: usize,
+    /// Threads of the parallel scans.
+    threads: usize,
+    cancel: &'a AtomicBool,
+}
+
+impl LengthRun<'_> {
+    /// Query `q` (left out of its own search) under every mode, brute force first: one row per
+    /// mode that found an answer, and brute force's distances into the tightness sums.
+    fn query(
+        &self,
+        q: usize,
+        sums: &mut TightnessSums,
+        rows: &mut Vec<QueryRow>,
+    ) -> Result<(), SearchError> {
+        let query = &self.index.motions[q];
+        let mut brute = None;
+        for mode in MODES {
+            let threads = if mode == BoundMode::LowePaper {
+                1
+            } else {
+                self.threads
+            };
+            let options = ScanOptions {
+                kind: QueryKind::Nearest(1),
+                bound: mode,
+                cost: CostMode::Paper,
+                threads,
+                exclude: vec![q],
+                ..ScanOptions::default()
+            };
+            let r = scan(self.index, query, &options, self.cancel, &NoSink)?;
+            let Some(best) = r.matches.first().copied() else {
+                continue;
+            };
+            if mode == BoundMode::None {
+                sums.add(self.index, query, &r, best.distance, self.band);
+                brute = Some(best);
+            }
+            let Some(oracle) = brute else {
+                continue;
+            };
+            let dismissed = best.distance > oracle.distance * (1.0 + 1e-9) + 1e-9;
+            rows.push(QueryRow {
+                length: self.length,
+                query: q,
+                mode: mode.name(),
+                exact: r.exact,
+                threads,
+                answer: best.motion,
+                distance: best.distance,
+                brute_answer: oracle.motion,
+                brute_distance: oracle.distance,
+                dismissed,
+                p2: r.stats.pruning_power,
+                bound_pruned: (r.stats.pruned_by_order + r.stats.pruned_by_bound) as f64
+                    / r.stats.motions.max(1) as f64,
+                full_dtw: r.stats.full_dtw,
+                elapsed_ms: r.stats.elapsed_ms,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Running sums of LB / cDTW over (query, candidate) pairs, and of nearest / mean distance
+/// over queries, at one length.
+#[derive(Default)]
+struct TightnessSums {
+    keogh: f64,
+    levels: f64,
+    lowe: f64,
+    pairs: usize,
+    nearest_over_mean: f64,
+    scratch: Vec<f64>,
+}
+
+impl TightnessSums {
+    /// Adds one query's brute-force scan `r` (its full distances; `nearest` the best).
+    fn add(
+        &mut self,
+        index: &SearchIndex,
+        query: &MotionFeatures,
+        r: &ScanResult,
+        nearest: f64,
+        band: usize,
+    ) {
+        let levels: Vec<TimeLevels> = query
+            .curves
+            .iter()
+            .map(|c| TimeLevels::new(&c.values, band, CostMode::Paper))
+            .collect();
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (c, outcome) in r.outcomes.iter().enumerate() {
+            let Some(d) = outcome.distance.filter(|d| *d > 0.0) else {
+                continue;
+            };
+            let candidate = &index.motions[c];
+            let (mut k, mut t, mut l) = (0.0, 0.0, 0.0);
+            for ((qc, cc), lv) in query.curves.iter().zip(&candidate.curves).zip(&levels) {
+                k += lb_keogh(&qc.envelope, &cc.values, CostMode::Paper, f64::INFINITY);
+                t += lv.bound(&cc.values, CostMode::Paper, &mut self.scratch);
+                l += lb_keogh_lowe_paper(&cc.lowe, &qc.lowe);
+            }
+            self.keogh += k / d;
+            self.lowe += l / d;
+            self.levels += t / d;
+            self.pairs += 1;
+            sum += d;
+            n += 1;
+        }
+        if n > 0 && sum > 0.0 {
+            self.nearest_over_mean += nearest / (sum / n as f64);
+        }
+    }
+
+    /// The means, over the pairs and over the `queries` queries.
+    fn row(&self, length: usize, band: usize, queries: usize) -> TightnessRow {
+        TightnessRow {
+            length,
+            band,
+            keogh: self.keogh / self.pairs.max(1) as f64,
+            time_levels: self.levels / self.pairs.max(1) as f64,
+            lowe_paper: self.lowe / self.pairs.max(1) as f64,
+            nearest_over_mean: self.nearest_over_mean / queries.max(1) as f64,
+        }
+    }
+}
+
+/// A mode at one length, over the query rows so far (`threads` when it has none).
+fn mode_summary(queries: &[QueryRow], length: usize, mode: BoundMode, threads: usize) -> ModeRow {
+    let rows: Vec<&QueryRow> = queries
+        .iter()
+        .filter(|r| r.length == length && r.mode == mode.name())
+        .collect();
+    let n = rows.len().max(1) as f64;
+    let mut times: Vec<f64> = rows.iter().map(|r| r.elapsed_ms).collect();
+    ModeRow {
+        length,
+        mode: mode.name(),
+        exact: mode.is_exact(),
+        threads: rows.first().map_or(threads, |r| r.threads),
+        queries: rows.len(),
+        p2_mean: rows.iter().map(|r| r.p2).sum::<f64>() / n,
+        bound_pruned_mean: rows.iter().map(|r| r.bound_pruned).sum::<f64>() / n,
+        full_dtw_mean: rows.iter().map(|r| r.full_dtw as f64).sum::<f64>() / n,
+        time_mean_ms: times.iter().sum::<f64>() / n,
+        time_median_ms: median(&mut times),
+        dismissals: rows.iter().filter(|r| r.dismissed).count(),
+    }
 }
