@@ -2,7 +2,8 @@
 //! numbers beside ours.
 
 use super::chart::{Axes, Scale, Series, line_chart};
-use super::experiment::{ExperimentConfig, ExperimentResults, MODES};
+use super::experiment::{ExperimentConfig, ExperimentResults, MODES, ModeRow};
+use crate::search::BoundMode;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -73,8 +74,28 @@ pub fn write_experiment(
     write(dir, "queries.csv", &csv(&results.queries), &mut written)?;
     write(dir, "modes.csv", &csv(&results.modes), &mut written)?;
     write(dir, "tightness.csv", &csv(&results.tightness), &mut written)?;
-    let chart_err = |e: String| std::io::Error::other(e);
-    // Figure 13 a/b/c: P1 against length, one line per sigma.
+    write_p1_figures(results, config, dir, &mut written)?;
+    write_mode_figures(results, dir, &mut written)?;
+    write(
+        dir,
+        "report.md",
+        &report(results, config, elapsed_secs),
+        &mut written,
+    )?;
+    Ok(written)
+}
+
+fn chart_err(e: String) -> std::io::Error {
+    std::io::Error::other(e)
+}
+
+/// Figure 13 a/b/c: P1 against length, one line per sigma.
+fn write_p1_figures(
+    results: &ExperimentResults,
+    config: &ExperimentConfig,
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> std::io::Result<()> {
     for (file, title, pick) in [
         (
             "fig13a_p1_curves.svg",
@@ -121,28 +142,44 @@ pub fn write_experiment(
             &series,
         )
         .map_err(chart_err)?;
-        write(dir, file, &svg, &mut written)?;
+        write(dir, file, &svg, written)?;
     }
-    let mode_series = |value: &dyn Fn(&super::experiment::ModeRow) -> f64, skip_none: bool| {
-        MODES
-            .iter()
-            .filter(|m| !(skip_none && **m == crate::search::BoundMode::None))
-            .map(|m| Series {
-                name: if m.is_exact() {
-                    m.name().to_string()
-                } else {
-                    format!("{} (approximate, 1 thread)", m.name())
-                },
-                points: results
-                    .modes
-                    .iter()
-                    .filter(|r| r.mode == m.name())
-                    .map(|r| (r.length as f64, value(r)))
-                    .collect(),
-                dashed: !m.is_exact(),
-            })
-            .collect::<Vec<_>>()
-    };
+    Ok(())
+}
+
+/// One line per mode (brute force left out if `skip_none`) of `value` against length; the
+/// approximate modes dashed.
+fn mode_series(
+    results: &ExperimentResults,
+    value: &dyn Fn(&ModeRow) -> f64,
+    skip_none: bool,
+) -> Vec<Series> {
+    MODES
+        .iter()
+        .filter(|m| !(skip_none && **m == BoundMode::None))
+        .map(|m| Series {
+            name: if m.is_exact() {
+                m.name().to_string()
+            } else {
+                format!("{} (approximate, 1 thread)", m.name())
+            },
+            points: results
+                .modes
+                .iter()
+                .filter(|r| r.mode == m.name())
+                .map(|r| (r.length as f64, value(r)))
+                .collect(),
+            dashed: !m.is_exact(),
+        })
+        .collect()
+}
+
+/// Figures 14 (P2) and 15 (query time) against length, one line per mode.
+fn write_mode_figures(
+    results: &ExperimentResults,
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> std::io::Result<()> {
     let svg = line_chart(
         &Axes {
             title: "Fig. 14: P2 (motions needing no full cDTW) against length, 1-NN",
@@ -152,10 +189,10 @@ pub fn write_experiment(
             y_scale: Scale::Linear,
             y_range: Some((0.0, 100.0)),
         },
-        &mode_series(&|r| 100.0 * r.p2_mean, true),
+        &mode_series(results, &|r| 100.0 * r.p2_mean, true),
     )
     .map_err(chart_err)?;
-    write(dir, "fig14_p2.svg", &svg, &mut written)?;
+    write(dir, "fig14_p2.svg", &svg, written)?;
     let svg = line_chart(
         &Axes {
             title: "Fig. 15: mean 1-NN query time against length",
@@ -165,24 +202,13 @@ pub fn write_experiment(
             y_scale: Scale::Log10,
             y_range: None,
         },
-        &mode_series(&|r| r.time_mean_ms.max(1e-3), false),
+        &mode_series(results, &|r| r.time_mean_ms.max(1e-3), false),
     )
     .map_err(chart_err)?;
-    write(dir, "fig15_time.svg", &svg, &mut written)?;
-    write(
-        dir,
-        "report.md",
-        &report(results, config, elapsed_secs),
-        &mut written,
-    )?;
-    Ok(written)
+    write(dir, "fig15_time.svg", &svg, written)
 }
 
-fn mode_row<'a>(
-    results: &'a ExperimentResults,
-    length: usize,
-    mode: &str,
-) -> Option<&'a super::experiment::ModeRow> {
+fn mode_row<'a>(results: &'a ExperimentResults, length: usize, mode: &str) -> Option<&'a ModeRow> {
     results
         .modes
         .iter()
@@ -200,6 +226,22 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
         machine_line(),
         config.threads
     );
+    sets_section(&mut md, results, config);
+    p1_section(&mut md, results);
+    p2_section(&mut md, results, config);
+    time_section(&mut md, results, config);
+    dismissals_section(&mut md, results, config);
+    tightness_section(&mut md, results);
+    let _ = writeln!(
+        md,
+        "\nA bound prunes a candidate only when it reaches the nearest distance; with \
+         nearest / mean near 1 and LB / cDTW well below it, few candidates can be pruned."
+    );
+    md
+}
+
+/// How the sets are made, and the clips per motion at each length.
+fn sets_section(md: &mut String, results: &ExperimentResults, config: &ExperimentConfig) {
     let _ = writeln!(
         md,
         "## Sets\n\n{} motions per length, from {} clips, seed {}, epsilon {}, paper cost \
@@ -215,6 +257,10 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
     for (length, per) in &results.clips_per_motion {
         let _ = writeln!(md, "| {length} | {per:.2} |");
     }
+}
+
+/// Figure 13: P1 per length and sigma.
+fn p1_section(md: &mut String, results: &ExperimentResults) {
     let _ = writeln!(
         md,
         "\n## Figure 13: P1 (points kept by simplification, %)\n\n\
@@ -233,16 +279,27 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
             r.length, r.sigma, r.curve_pct, r.upper_pct, r.lower_pct
         );
     }
+}
+
+/// A table header and its rule: `first` then one column per mode of `modes`.
+fn mode_header(first: &str, modes: &[BoundMode]) -> (String, String) {
+    let mut header = String::from(first);
+    let mut rule = String::from("|---:|---:|");
+    for m in modes {
+        let _ = write!(header, " {} |", m.name());
+        rule.push_str("---:|");
+    }
+    (header, rule)
+}
+
+/// Figure 14: P2 per length and mode beside the paper's, then the part pruned by a bound alone.
+fn p2_section(md: &mut String, results: &ExperimentResults, config: &ExperimentConfig) {
     let _ = writeln!(
         md,
         "\n## Figure 14: P2 (motions needing no full cDTW, %), 1-NN\n\n![14](fig14_p2.svg)\n"
     );
-    let mut header = String::from("| length | paper (LB_Keogh_Lowe) |");
-    let mut rule = String::from("|---:|---:|");
-    for m in MODES.iter().skip(1) {
-        let _ = write!(header, " {} |", m.name());
-        rule.push_str("---:|");
-    }
+    let bounded = MODES.get(1..).unwrap_or(&[]);
+    let (header, rule) = mode_header("| length | paper (LB_Keogh_Lowe) |", bounded);
     let _ = writeln!(md, "{header}\n{rule}");
     for &length in &config.lengths {
         let paper = PAPER_P2
@@ -250,7 +307,7 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
             .find(|(l, _)| *l == length)
             .map_or("", |(_, v)| v);
         let _ = write!(md, "| {length} | {paper} |");
-        for m in MODES.iter().skip(1) {
+        for m in bounded {
             let v = mode_row(results, length, m.name()).map_or(f64::NAN, |r| 100.0 * r.p2_mean);
             let _ = write!(md, " {v:.1} |");
         }
@@ -264,23 +321,22 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
     let _ = writeln!(md, "{header}\n{rule}");
     for &length in &config.lengths {
         let _ = write!(md, "| {length} | |");
-        for m in MODES.iter().skip(1) {
+        for m in bounded {
             let v = mode_row(results, length, m.name())
                 .map_or(f64::NAN, |r| 100.0 * r.bound_pruned_mean);
             let _ = write!(md, " {v:.1} |");
         }
         let _ = writeln!(md);
     }
+}
+
+/// Figure 15: mean query time per length and mode beside the paper's.
+fn time_section(md: &mut String, results: &ExperimentResults, config: &ExperimentConfig) {
     let _ = writeln!(
         md,
         "\n## Figure 15: mean 1-NN query time (ms)\n\n![15](fig15_time.svg)\n"
     );
-    let mut header = String::from("| length | paper: with / without bound |");
-    let mut rule = String::from("|---:|---:|");
-    for m in MODES {
-        let _ = write!(header, " {} |", m.name());
-        rule.push_str("---:|");
-    }
+    let (header, rule) = mode_header("| length | paper: with / without bound |", &MODES);
     let _ = writeln!(md, "{header}\n{rule}");
     for &length in &config.lengths {
         let paper = PAPER_TIMES
@@ -299,6 +355,10 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
         "\nMedians are in modes.csv (`time_median_ms`). `none` is brute force (four candidates \
          per pass of the cDTW kernel); `cascade` the project's best exact mode.\n"
     );
+}
+
+/// False dismissals per length and bounded mode.
+fn dismissals_section(md: &mut String, results: &ExperimentResults, config: &ExperimentConfig) {
     let _ = writeln!(
         md,
         "## False dismissals (1-NN answer worse than brute force's)\n\n| length | queries | {} |\n|---:|---:|{}",
@@ -319,6 +379,10 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
         }
         let _ = writeln!(md);
     }
+}
+
+/// The tightness table, and why the paper's bound prunes less here when it does.
+fn tightness_section(md: &mut String, results: &ExperimentResults) {
     let _ = writeln!(
         md,
         "\n## Tightness: mean LB / cDTW over every (query, candidate) pair\n\n\
@@ -361,10 +425,4 @@ pub fn report(results: &ExperimentResults, config: &ExperimentConfig, elapsed_se
             last.time_levels
         );
     }
-    let _ = writeln!(
-        md,
-        "\nA bound prunes a candidate only when it reaches the nearest distance; with \
-         nearest / mean near 1 and LB / cDTW well below it, few candidates can be pruned."
-    );
-    md
 }
