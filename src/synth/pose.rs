@@ -65,103 +65,129 @@ fn bump(u: f64, centre: f64, width: f64) -> f64 {
 fn limbs(action: &str, v: &Variation, t: f64) -> Limbs {
     let a = v.amplitude;
     let s = v.speed;
-    let mut l = Limbs::default();
     match action {
-        "walk" | "run" => {
-            let run = action == "run";
-            let (freq, swing, arm, knee0, knee1, elbow, lean, speed, bob) = if run {
-                (1.4, 40.0, 35.0, 20.0, 65.0, 85.0, 12.0, 350.0, 5.0)
-            } else {
-                (0.9, 25.0, 20.0, 5.0, 35.0, 15.0, 3.0, 120.0, 2.0)
-            };
-            let phase = TAU * freq * s * t;
-            for side in 0..2 {
-                let p = phase + if side == 0 { 0.0 } else { TAU / 2.0 };
-                l.hip_flex[side] = swing * a * p.sin();
-                let flex = 0.5 + 0.5 * (p + 1.3).sin();
-                l.knee[side] = knee0 + (knee1 - knee0) * a * flex * flex;
-                l.arm_flex[side] = -arm * a * p.sin();
-                l.arm_out[side] = 6.0;
-                l.elbow[side] = elbow + 8.0 * (p + 0.5).sin();
-            }
-            l.lean = lean;
-            l.travel = speed * s * t;
-            l.lift = -bob * (2.0 * phase).cos().abs();
-        }
-        "jump" => {
-            let u = (t * s / 1.6).fract();
-            let crouch = 60.0 * a * (bump(u, 0.3, 0.1) + 0.6 * bump(u, 0.82, 0.07));
-            let air = 35.0 * a * bump(u, 0.55, 0.1);
-            for side in 0..2 {
-                l.hip_flex[side] = crouch;
-                l.knee[side] = 1.5 * crouch;
-                l.arm_flex[side] = -40.0 * crouch / 60.0 + 160.0 * air / 35.0;
-                l.arm_out[side] = 8.0;
-                l.elbow[side] = 10.0 + 20.0 * crouch / 60.0;
-            }
-            l.lean = 0.5 * crouch;
-            l.lift = -0.5 * crouch + air;
-        }
-        "wave" => {
-            let w = (TAU * 1.6 * s * t).sin();
-            // The right arm waves (the left when mirrored).
-            l.arm_out[1] = 140.0 + 10.0 * a * (TAU * 0.3 * s * t).sin();
-            l.elbow[1] = 25.0;
-            l.elbow_swing[1] = 30.0 * a * w;
-            l.arm_out[0] = 5.0;
-            l.arm_flex[0] = 5.0 * (TAU * 0.5 * t).sin();
-            l.elbow[0] = 10.0;
-            for side in 0..2 {
-                l.hip_out[side] = 3.0;
-                l.knee[side] = 4.0;
-            }
-            l.lean = -3.0;
-        }
-        "kick" => {
-            let u = (t * s / 2.0).fract();
-            let kick = bump(u, 0.45, 0.12);
-            // The right leg kicks (the left when mirrored).
-            l.hip_flex[1] = 85.0 * a * kick - 10.0 * bump(u, 0.3, 0.08);
-            l.knee[1] = 10.0 + 70.0 * bump(u, 0.35, 0.1);
-            l.knee[0] = 10.0 + 10.0 * kick;
-            l.hip_flex[0] = 5.0 * kick;
-            for side in 0..2 {
-                l.arm_out[side] = 25.0 + 20.0 * kick;
-                l.elbow[side] = 30.0;
-                l.arm_flex[side] = 10.0;
-            }
-            l.lean = -12.0 * kick;
-        }
-        "squat" => {
-            let d = 0.5 - 0.5 * (TAU * 0.45 * s * t).cos();
-            for side in 0..2 {
-                l.hip_flex[side] = 95.0 * a * d;
-                l.knee[side] = 115.0 * a * d;
-                l.hip_out[side] = 8.0;
-                l.arm_flex[side] = 85.0 * d;
-                l.arm_out[side] = 5.0;
-                l.elbow[side] = 10.0;
-            }
-            l.lean = 30.0 * d;
-            l.lift = -40.0 * a * d;
-            l.travel = -15.0 * d;
-        }
-        _ => {
-            // bow
-            let u = (t * s / 3.0).fract();
-            let b = bump(u, 0.45, 0.18);
-            l.lean = 70.0 * a * b;
-            l.nod = 15.0 * b;
-            for side in 0..2 {
-                l.hip_flex[side] = 15.0 * b;
-                l.knee[side] = 3.0;
-                l.arm_flex[side] = 0.8 * 70.0 * a * b;
-                l.arm_out[side] = 4.0;
-                l.elbow[side] = 8.0;
-            }
-            l.travel = -8.0 * b;
-        }
+        "walk" => gait(false, a, s, t),
+        "run" => gait(true, a, s, t),
+        "jump" => jump(a, s, t),
+        "wave" => wave(a, s, t),
+        "kick" => kick(a, s, t),
+        "squat" => squat(a, s, t),
+        _ => bow(a, s, t),
     }
+}
+
+/// Walking or running: legs and arms swing in opposite phase, the root travels forward and
+/// bobs twice per cycle. `a` is the amplitude, `s` the speed, `t` the time (s).
+fn gait(run: bool, a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let (freq, swing, arm, knee0, knee1, elbow, lean, speed, bob) = if run {
+        (1.4, 40.0, 35.0, 20.0, 65.0, 85.0, 12.0, 350.0, 5.0)
+    } else {
+        (0.9, 25.0, 20.0, 5.0, 35.0, 15.0, 3.0, 120.0, 2.0)
+    };
+    let phase = TAU * freq * s * t;
+    for side in 0..2 {
+        let p = phase + if side == 0 { 0.0 } else { TAU / 2.0 };
+        l.hip_flex[side] = swing * a * p.sin();
+        let flex = 0.5 + 0.5 * (p + 1.3).sin();
+        l.knee[side] = knee0 + (knee1 - knee0) * a * flex * flex;
+        l.arm_flex[side] = -arm * a * p.sin();
+        l.arm_out[side] = 6.0;
+        l.elbow[side] = elbow + 8.0 * (p + 0.5).sin();
+    }
+    l.lean = lean;
+    l.travel = speed * s * t;
+    l.lift = -bob * (2.0 * phase).cos().abs();
+    l
+}
+
+/// A jump every 1.6 s: crouch, flight with the arms up, landing crouch.
+fn jump(a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let u = (t * s / 1.6).fract();
+    let crouch = 60.0 * a * (bump(u, 0.3, 0.1) + 0.6 * bump(u, 0.82, 0.07));
+    let air = 35.0 * a * bump(u, 0.55, 0.1);
+    for side in 0..2 {
+        l.hip_flex[side] = crouch;
+        l.knee[side] = 1.5 * crouch;
+        l.arm_flex[side] = -40.0 * crouch / 60.0 + 160.0 * air / 35.0;
+        l.arm_out[side] = 8.0;
+        l.elbow[side] = 10.0 + 20.0 * crouch / 60.0;
+    }
+    l.lean = 0.5 * crouch;
+    l.lift = -0.5 * crouch + air;
+    l
+}
+
+/// A wave with the raised right arm (the left when mirrored), standing.
+fn wave(a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let w = (TAU * 1.6 * s * t).sin();
+    l.arm_out[1] = 140.0 + 10.0 * a * (TAU * 0.3 * s * t).sin();
+    l.elbow[1] = 25.0;
+    l.elbow_swing[1] = 30.0 * a * w;
+    l.arm_out[0] = 5.0;
+    l.arm_flex[0] = 5.0 * (TAU * 0.5 * t).sin();
+    l.elbow[0] = 10.0;
+    for side in 0..2 {
+        l.hip_out[side] = 3.0;
+        l.knee[side] = 4.0;
+    }
+    l.lean = -3.0;
+    l
+}
+
+/// A kick every 2 s with the right leg (the left when mirrored), arms out for balance.
+fn kick(a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let u = (t * s / 2.0).fract();
+    let kick = bump(u, 0.45, 0.12);
+    l.hip_flex[1] = 85.0 * a * kick - 10.0 * bump(u, 0.3, 0.08);
+    l.knee[1] = 10.0 + 70.0 * bump(u, 0.35, 0.1);
+    l.knee[0] = 10.0 + 10.0 * kick;
+    l.hip_flex[0] = 5.0 * kick;
+    for side in 0..2 {
+        l.arm_out[side] = 25.0 + 20.0 * kick;
+        l.elbow[side] = 30.0;
+        l.arm_flex[side] = 10.0;
+    }
+    l.lean = -12.0 * kick;
+    l
+}
+
+/// Squats down and up, arms forward, the root sinking and shifting back.
+fn squat(a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let d = 0.5 - 0.5 * (TAU * 0.45 * s * t).cos();
+    for side in 0..2 {
+        l.hip_flex[side] = 95.0 * a * d;
+        l.knee[side] = 115.0 * a * d;
+        l.hip_out[side] = 8.0;
+        l.arm_flex[side] = 85.0 * d;
+        l.arm_out[side] = 5.0;
+        l.elbow[side] = 10.0;
+    }
+    l.lean = 30.0 * d;
+    l.lift = -40.0 * a * d;
+    l.travel = -15.0 * d;
+    l
+}
+
+/// A bow every 3 s: trunk and head forward, arms following.
+fn bow(a: f64, s: f64, t: f64) -> Limbs {
+    let mut l = Limbs::default();
+    let u = (t * s / 3.0).fract();
+    let b = bump(u, 0.45, 0.18);
+    l.lean = 70.0 * a * b;
+    l.nod = 15.0 * b;
+    for side in 0..2 {
+        l.hip_flex[side] = 15.0 * b;
+        l.knee[side] = 3.0;
+        l.arm_flex[side] = 0.8 * 70.0 * a * b;
+        l.arm_out[side] = 4.0;
+        l.elbow[side] = 8.0;
+    }
+    l.travel = -8.0 * b;
     l
 }
 
