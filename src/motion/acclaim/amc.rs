@@ -38,7 +38,9 @@ struct AmcReader<'r> {
 
 impl<'r> AmcReader<'r> {
     fn new(rig: &'r AcclaimRig) -> Self {
-        let names: Vec<&String> = rig.slots.keys().collect();
+        // Sorted, so that an incomplete frame always names the same missing bone.
+        let mut names: Vec<&String> = rig.slots.keys().collect();
+        names.sort();
         let order: HashMap<&str, usize> = names
             .iter()
             .enumerate()
