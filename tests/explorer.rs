@@ -45,7 +45,7 @@ fn settle(harness: &mut Harness<'static, Explorer>) {
 }
 
 fn motion_index(harness: &Harness<'static, Explorer>, name: &str) -> usize {
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     library
         .clips
         .infos()
@@ -60,7 +60,7 @@ fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
         .get_by_role_and_label(Role::TextInput, "Filter")
         .click();
     harness.run_steps(1);
-    harness.state_mut().filter.clear();
+    harness.state_mut().clear_filter();
     harness
         .get_by_role_and_label(Role::TextInput, "Filter")
         .type_text(name);
@@ -96,7 +96,7 @@ fn mask_timings(harness: &mut Harness<'static, Explorer>) {
 #[test]
 fn opens_on_the_demo_library_and_shows_the_selected_motion() {
     let mut harness = harness(Source::Demo);
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     assert_eq!(library.clips.len(), 35);
     assert!(library.failures.is_empty());
     assert!(harness.query_all_by_label("Library").count() >= 1);
@@ -105,12 +105,12 @@ fn opens_on_the_demo_library_and_shows_the_selected_motion() {
     harness.get_by_label_contains("Motion: bow_big_001.bvh");
     select(&mut harness, "squat_big_001.bvh");
     let squat = motion_index(&harness, "squat_big_001.bvh");
-    assert_eq!(harness.state().selected, Some(squat));
+    assert_eq!(harness.state().selected(), Some(squat));
     harness.get_by_label("Motion: squat_big_001.bvh");
     for bone in mocurve::curve::DEFAULT_BONE_NAMES {
         harness.get_by_role_and_label(Role::CheckBox, bone);
     }
-    let band = harness.state().drawn_band.unwrap();
+    let band = harness.state().envelope_band().unwrap();
     assert_eq!(band.radius, 25, "epsilon 0.2 at length 128");
     assert!(band.mean_width > 0.0);
     // Hiding a curve is one click.
@@ -118,7 +118,7 @@ fn opens_on_the_demo_library_and_shows_the_selected_motion() {
         .get_by_role_and_label(Role::CheckBox, "r_thigh")
         .click();
     harness.run_steps(2);
-    assert!(!harness.state().visible_curves[8]);
+    assert!(!harness.state().curve_visible(8));
     harness
         .get_by_role_and_label(Role::CheckBox, "r_thigh")
         .click();
@@ -131,9 +131,9 @@ fn a_query_ranks_matches_as_the_engine_does() {
     let mut harness = harness(Source::Demo);
     run_query_on(&mut harness, "walk_normal_001.bvh");
     let state = harness.state();
-    let results = state.results.as_ref().expect("the query ran");
+    let results = state.results().expect("the query ran");
     assert!(results.result.exact);
-    let library = state.library.as_ref().unwrap();
+    let library = state.library().unwrap();
     let query = motion_index(&harness, "walk_normal_001.bvh");
     // The engine's own answer with the same settings.
     let settings = Settings::default();
@@ -185,9 +185,9 @@ fn a_query_ranks_matches_as_the_engine_does() {
         .unwrap()
         .click();
     settle(&mut harness);
-    assert_eq!(harness.state().view, View::Comparison);
-    assert_eq!(harness.state().compare_with, Some(other));
-    let area = harness.state().drawn_outlier_area.unwrap();
+    assert_eq!(harness.state().view(), View::Comparison);
+    assert_eq!(harness.state().compare_with(), Some(other));
+    let area = harness.state().outlier_area().unwrap();
     assert!(area > 0.0 && area.is_finite(), "outlier area {area}");
     harness.get_by_label_contains("outlier area S(V', U', L')");
     mask_timings(&mut harness);
@@ -197,15 +197,15 @@ fn a_query_ranks_matches_as_the_engine_does() {
 #[test]
 fn the_epsilon_slider_widens_the_envelope_band() {
     let mut harness = harness(Source::Demo);
-    let before = harness.state().drawn_band.unwrap();
+    let before = harness.state().envelope_band().unwrap();
     assert_eq!(harness.state().envelope_radius(), 25);
     harness
         .get_by_role_and_label(Role::Slider, "epsilon")
         .set_value_accesskit(0.5);
     settle(&mut harness);
-    assert!((harness.state().settings.params.epsilon - 0.5).abs() < 1e-9);
+    assert!((harness.state().settings().params.epsilon - 0.5).abs() < 1e-9);
     assert_eq!(harness.state().envelope_radius(), 64);
-    let after = harness.state().drawn_band.unwrap();
+    let after = harness.state().envelope_band().unwrap();
     assert_eq!(after.radius, 64);
     assert!(
         after.mean_width > before.mean_width,
@@ -220,7 +220,7 @@ fn the_epsilon_slider_widens_the_envelope_band() {
 fn the_paper_mode_labels_its_results_approximate_and_reruns_by_itself() {
     let mut harness = harness(Source::Demo);
     run_query_on(&mut harness, "kick_normal_001.bvh");
-    assert!(harness.state().results.as_ref().unwrap().result.exact);
+    assert!(harness.state().results().unwrap().result.exact);
     harness
         .get_by_role_and_label(Role::ComboBox, "bound")
         .click();
@@ -229,8 +229,8 @@ fn the_paper_mode_labels_its_results_approximate_and_reruns_by_itself() {
         .get_by_role_and_label(Role::Button, "lowe-paper (approximate, the paper's)")
         .click();
     settle(&mut harness);
-    assert_eq!(harness.state().settings.bound, BoundMode::LowePaper);
-    let results = harness.state().results.as_ref().unwrap();
+    assert_eq!(harness.state().settings().bound, BoundMode::LowePaper);
+    let results = harness.state().results().unwrap();
     assert_eq!(
         results.settings.bound,
         BoundMode::LowePaper,
@@ -257,7 +257,7 @@ fn a_folder_with_a_corrupt_file_lists_its_error_and_loads_the_rest() {
     )
     .unwrap();
     let harness = harness(Source::Path(dir.path().to_path_buf()));
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     assert_eq!(library.clips.len(), 3);
     assert_eq!(library.failures.len(), 1);
     let error = library.failures[0].error.to_string();
@@ -301,30 +301,30 @@ fn dropping_a_file_on_the_window_opens_it() {
         .dropped_files
         .push(Arc::new(Dropped(file.clone())));
     settle(&mut harness);
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     assert_eq!(library.source, Source::Path(file.clone()));
     assert_eq!(library.clips.len(), 1);
-    assert_eq!(harness.state().settings.last_path, Some(file));
+    assert_eq!(harness.state().settings().last_path, Some(file));
 }
 
 #[test]
 fn space_plays_and_pauses_the_motion() {
     let mut harness = harness(Source::Demo);
-    assert!(!harness.state().player.playing);
+    assert!(!harness.state().player().playing);
     harness.key_press(egui::Key::Space);
     harness.run_steps(4);
-    assert!(harness.state().player.playing);
-    assert!(harness.state().player.frame > 0, "playback advances");
+    assert!(harness.state().player().playing);
+    assert!(harness.state().player().frame > 0, "playback advances");
     harness.key_press(egui::Key::Space);
     harness.run_steps(1);
-    assert!(!harness.state().player.playing);
+    assert!(!harness.state().player().playing);
 }
 
 #[test]
 fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     let mut harness = harness(Source::Demo);
     select(&mut harness, "run_normal_001.bvh");
-    let rect = harness.state().curves_plot_rect.unwrap();
+    let rect = harness.state().curves_plot_rect().unwrap();
     let at = |f: f32| egui::pos2(rect.left() + f * rect.width(), rect.center().y);
     harness.hover_at(at(0.3));
     harness.step();
@@ -336,7 +336,10 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     }
     harness.drop_at(at(0.65));
     settle(&mut harness);
-    let (a, b) = harness.state().selection.expect("the drag selected frames");
+    let (a, b) = harness
+        .state()
+        .selection()
+        .expect("the drag selected frames");
     assert!(a > 0 && b > a + 20, "selected {a}..{b}");
     harness.get_by_label(&format!("selected frames {a}..{b}"));
     harness
@@ -344,10 +347,10 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
         .click();
     settle(&mut harness);
     let state = harness.state();
-    let query = state.query.unwrap();
+    let query = state.query().unwrap();
     assert_eq!(query.frames, (a, b));
     // The engine's answer for that slice.
-    let library = state.library.as_ref().unwrap();
+    let library = state.library().unwrap();
     let settings = Settings::default();
     let index = SearchIndex::build(&library.curves, settings.params).unwrap();
     let features = MotionFeatures::new(&library.curves[query.motion].slice(a..b), &settings.params);
@@ -359,7 +362,7 @@ fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
         &NoSink,
     )
     .unwrap();
-    let results = state.results.as_ref().unwrap();
+    let results = state.results().unwrap();
     assert_eq!(results.query.frames, (a, b));
     assert_eq!(results.result.matches, engine.matches);
     // Export gives the same list, as CSV and as the CLI's JSON.
@@ -393,7 +396,7 @@ fn the_heading_option_adds_four_curves_and_reruns_the_query() {
     let mut harness = harness(Source::Demo);
     run_query_on(&mut harness, "walk_fast_001.bvh");
     assert_eq!(
-        harness.state().library.as_ref().unwrap().curves[0].curve_count(),
+        harness.state().library().unwrap().curves[0].curve_count(),
         10
     );
     harness
@@ -401,10 +404,10 @@ fn the_heading_option_adds_four_curves_and_reruns_the_query() {
         .click();
     settle(&mut harness);
     let state = harness.state();
-    assert!(state.settings.heading);
-    let library = state.library.as_ref().unwrap();
+    assert!(state.settings().heading);
+    let library = state.library().unwrap();
     assert!(library.curves.iter().all(|c| c.curve_count() == 14));
-    let results = state.results.as_ref().unwrap();
+    let results = state.results().unwrap();
     assert!(
         results.settings.heading,
         "the query re-ran with the heading curves"
@@ -428,7 +431,9 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     let cache = tempfile::tempdir().unwrap();
     let open = || {
         let mut app = Explorer::new(Source::Path(data.path().to_path_buf()), Settings::default());
-        app.cache = Some(mocurve::library::cache::FeatureCache::new(cache.path()));
+        app.set_cache(Some(mocurve::library::cache::FeatureCache::new(
+            cache.path(),
+        )));
         let mut harness = Harness::builder()
             .with_size([1500.0, 950.0])
             .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
@@ -437,22 +442,15 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     };
     // The first open parses every file and writes the index (in the cache folder only).
     let first = open();
-    let report = first
-        .state()
-        .library
-        .as_ref()
-        .unwrap()
-        .report
-        .clone()
-        .unwrap();
+    let report = first.state().library().unwrap().report.clone().unwrap();
     assert_eq!((report.reused, report.parsed, report.written), (0, 4, true));
     assert!(
         first
             .state()
-            .status
+            .status()
             .contains("0 reused, 4 parsed, new index"),
         "{}",
-        first.state().status
+        first.state().status()
     );
     assert_eq!(
         std::fs::read_dir(data.path()).unwrap().count(),
@@ -462,7 +460,7 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
     drop(first);
     // The second reuses it: nothing parsed to list and search; only the shown clip is.
     let mut harness = open();
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     let report = library.report.clone().unwrap();
     assert_eq!(
         (report.reused, report.parsed, report.written),
@@ -474,20 +472,13 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
         harness.get_by_role_and_label(Role::Button, name);
     }
     assert!(
-        harness.state().status.contains("4 reused, 0 parsed"),
+        harness.state().status().contains("4 reused, 0 parsed"),
         "{}",
-        harness.state().status
+        harness.state().status()
     );
     // Its lazily parsed clip is the clip itself, and the query answers what the engine does.
     let walk = motion_index(&harness, "walk_normal_001.bvh");
-    let parsed = harness
-        .state()
-        .library
-        .as_ref()
-        .unwrap()
-        .clips
-        .clip(walk)
-        .unwrap();
+    let parsed = harness.state().library().unwrap().clips.clip(walk).unwrap();
     let fresh = mocurve::library::load_clip(
         &data.path().join("walk_normal_001.bvh"),
         &mocurve::library::LoadOptions::default(),
@@ -501,11 +492,11 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
         .click();
     settle(&mut harness);
     let state = harness.state();
-    let results = state.results.as_ref().expect("the query ran");
-    let library = state.library.as_ref().unwrap();
-    let index = SearchIndex::build(&library.curves, state.settings.params).unwrap();
-    let query = MotionFeatures::new(&library.curves[walk], &state.settings.params);
-    let options = state.settings.scan_options(vec![walk]);
+    let results = state.results().expect("the query ran");
+    let library = state.library().unwrap();
+    let index = SearchIndex::build(&library.curves, state.settings().params).unwrap();
+    let query = MotionFeatures::new(&library.curves[walk], &state.settings().params);
+    let options = state.settings().scan_options(vec![walk]);
     let engine = scan(&index, &query, &options, &AtomicBool::new(false), &NoSink).unwrap();
     let ids = |m: &[mocurve::search::Match]| m.iter().map(|m| m.motion).collect::<Vec<_>>();
     assert_eq!(ids(&results.result.matches), ids(&engine.matches));
@@ -516,9 +507,43 @@ fn a_folder_reopens_through_the_feature_index_and_parses_clips_when_shown() {
         .get_by_role_and_label(Role::CheckBox, "heading curves (beyond the paper)")
         .click();
     settle(&mut harness);
-    let library = harness.state().library.as_ref().unwrap();
+    let library = harness.state().library().unwrap();
     assert!(library.heading);
     assert_eq!(library.clips.parsed_count(), 4);
     assert_eq!(library.curves[walk], fresh.with_heading());
-    assert!(harness.state().results.as_ref().unwrap().settings.heading);
+    assert!(harness.state().results().unwrap().settings.heading);
+}
+
+/// Frame time of the comparison view at working length 1024 while playing (a measurement, not
+/// an assertion): prints the median and the worst `harness.step()` over 120 frames.
+/// `cargo test --release --test explorer -- --ignored --nocapture comparison_frame_time`
+#[test]
+#[ignore = "a measurement: run by hand"]
+fn comparison_frame_time_at_length_1024() {
+    let mut harness = harness(Source::Demo);
+    harness.state_mut().settings_mut().params.length = 1024;
+    settle(&mut harness);
+    run_query_on(&mut harness, "walk_normal_001.bvh");
+    let first = harness.state().results().unwrap().result.matches[0].motion;
+    harness.state_mut().compare(first);
+    settle(&mut harness);
+    assert_eq!(harness.state().view(), View::Comparison);
+    assert!(harness.state().outlier_area().is_some(), "computed");
+    harness.state_mut().player_mut().playing = true;
+    harness.run_steps(3);
+    let frames = 120;
+    let mut times: Vec<f64> = (0..frames)
+        .map(|_| {
+            let started = Instant::now();
+            harness.step();
+            started.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    assert!(harness.state().player().playing);
+    times.sort_by(f64::total_cmp);
+    println!(
+        "comparison view, length 1024, playing: {frames} frames, median {:.2} ms, worst {:.2} ms",
+        times[frames / 2],
+        times[frames - 1]
+    );
 }

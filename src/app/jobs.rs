@@ -1,6 +1,7 @@
-//! The explorer's background work: loading a library and running queries on their own threads,
-//! with progress counters, cancellation and a result the UI picks up when it polls. The window
-//! never waits on either.
+//! The explorer's background work: loading a library, running queries and computing the
+//! comparison of the query with a match, each on its own named thread behind a [`Job`] handle:
+//! progress counters, a cancel flag, and a result the UI picks up when it polls. Dropping a
+//! handle cancels its thread and joins it. The window never waits on the work itself.
 
 use super::clips::{ClipInfo, Clips};
 use crate::curve::BoneAngleCurves;
@@ -12,7 +13,71 @@ use crate::search::{
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
+use std::thread::JoinHandle;
 use std::time::Instant;
+
+/// A background thread with a cancel flag and one answer. Dropping the handle sets the flag
+/// and joins the thread, so no work outlives the explorer.
+pub struct Job<T> {
+    cancel: Arc<AtomicBool>,
+    receiver: mpsc::Receiver<T>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Runs `work` on a thread named `name`; `wake` is called once its answer is sent. Fails
+    /// when the system cannot start a thread.
+    pub fn spawn(
+        name: &str,
+        work: impl FnOnce(&AtomicBool) -> T + Send + 'static,
+        wake: impl Fn() + Send + 'static,
+    ) -> Result<Self, String> {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (sender, receiver) = mpsc::channel();
+        let job_cancel = Arc::clone(&cancel);
+        let thread = std::thread::Builder::new()
+            .name(name.into())
+            .spawn(move || {
+                let answer = work(&job_cancel);
+                // The receiver is gone when the handle was dropped: nothing to do.
+                let _ = sender.send(answer);
+                wake();
+            })
+            .map_err(|e| format!("cannot start the {name} thread: {e}"))?;
+        Ok(Self {
+            cancel,
+            receiver,
+            thread: Some(thread),
+        })
+    }
+
+    /// The answer, once there is one (the thread has then finished and is joined).
+    pub fn poll(&mut self) -> Option<T> {
+        let answer = self.receiver.try_recv().ok()?;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+        Some(answer)
+    }
+
+    /// Asks the work to stop early (a query still answers, marked cancelled).
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+impl<T> Drop for Job<T> {
+    fn drop(&mut self) {
+        self.cancel.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
 
 /// Where a library comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,64 +188,86 @@ impl Opened {
 pub struct LoadJob {
     pub source: Source,
     pub progress: Arc<Progress>,
-    receiver: mpsc::Receiver<Opened>,
+    job: Job<Opened>,
 }
 
 impl LoadJob {
-    /// Starts loading `source`, through the feature index in `cache` when there is one (its
-    /// search features built at `params`); `wake` is called after each file (the UI repaints).
+    /// Starts loading `source` on the thread `mocurve-load`, through the feature index in
+    /// `cache` when there is one (its search features built at `params`); `wake` is called
+    /// after each file (the UI repaints). The loaders cannot stop midway: a cancelled load
+    /// finishes and is thrown away.
     pub fn start(
         source: Source,
         cache: Option<FeatureCache>,
         params: IndexParams,
         wake: impl Fn() + Send + Sync + 'static,
-    ) -> Self {
+    ) -> Result<Self, String> {
         let progress = Arc::new(Progress::default());
-        let (sender, receiver) = mpsc::channel();
         let job_source = source.clone();
         let job_progress = Arc::clone(&progress);
-        std::thread::spawn(move || {
-            let options = LoadOptions::default();
-            let report = |done: usize, total: usize| {
-                job_progress.total.store(total, Ordering::Relaxed);
-                job_progress.done.store(done, Ordering::Relaxed);
-                wake();
-            };
-            let opened = match (&job_source, cache) {
-                (Source::Demo, _) => {
-                    let n = crate::library::demo::FILES.len();
-                    report(0, n);
-                    let library = crate::library::demo::library();
-                    report(n, n);
-                    Opened::parsed(library)
-                }
-                (Source::Path(path), Some(cache)) => {
-                    match cache.open_with_progress(path, &options, params, &report) {
-                        Ok(library) => Opened::cached(library, options),
-                        // Parameters the index cannot take: open without it.
-                        Err(_) => Opened::parsed(Library::load(path, &options, &|p| {
-                            report(p.done, p.total)
-                        })),
-                    }
-                }
-                (Source::Path(path), None) => {
-                    Opened::parsed(Library::load(path, &options, &|p| report(p.done, p.total)))
-                }
-            };
-            // The receiver is gone when a newer load replaced this one: nothing to do.
-            let _ = sender.send(opened);
-            wake();
-        });
-        Self {
+        let wake = Arc::new(wake);
+        let job_wake = Arc::clone(&wake);
+        let job = Job::spawn(
+            "mocurve-load",
+            move |_cancel| {
+                let report = |done: usize, total: usize| {
+                    job_progress.total.store(total, Ordering::Relaxed);
+                    job_progress.done.store(done, Ordering::Relaxed);
+                    job_wake();
+                };
+                load(&job_source, cache, params, &report)
+            },
+            move || wake(),
+        )?;
+        Ok(Self {
             source,
             progress,
-            receiver,
-        }
+            job,
+        })
     }
 
     /// The library, once loaded.
-    pub fn poll(&self) -> Option<Opened> {
-        self.receiver.try_recv().ok()
+    pub fn poll(&mut self) -> Option<Opened> {
+        self.job.poll()
+    }
+
+    /// Marks the load as superseded (its library is thrown away when it arrives).
+    pub fn cancel(&self) {
+        self.job.cancel();
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.job.is_cancelled()
+    }
+}
+
+fn load(
+    source: &Source,
+    cache: Option<FeatureCache>,
+    params: IndexParams,
+    report: &(dyn Fn(usize, usize) + Sync),
+) -> Opened {
+    let options = LoadOptions::default();
+    match (source, cache) {
+        (Source::Demo, _) => {
+            let n = crate::library::demo::FILES.len();
+            report(0, n);
+            let library = crate::library::demo::library();
+            report(n, n);
+            Opened::parsed(library)
+        }
+        (Source::Path(path), Some(cache)) => {
+            match cache.open_with_progress(path, &options, params, &report) {
+                Ok(library) => Opened::cached(library, options),
+                // Parameters the index cannot take: open without it.
+                Err(_) => {
+                    Opened::parsed(Library::load(path, &options, &|p| report(p.done, p.total)))
+                }
+            }
+        }
+        (Source::Path(path), None) => {
+            Opened::parsed(Library::load(path, &options, &|p| report(p.done, p.total)))
+        }
     }
 }
 
@@ -204,16 +291,15 @@ pub struct QueryDone {
     pub index_ms: f64,
 }
 
-/// A running query.
+/// A running query, on the thread `mocurve-query`.
 pub struct QueryJob {
-    pub cancel: Arc<AtomicBool>,
     pub progress: Arc<Progress>,
-    receiver: mpsc::Receiver<QueryDone>,
+    job: Job<QueryDone>,
 }
 
 struct Sink {
     progress: Arc<Progress>,
-    wake: Box<dyn Fn() + Send + Sync>,
+    wake: Arc<dyn Fn() + Send + Sync>,
 }
 
 impl ScanSink for Sink {
@@ -227,33 +313,31 @@ impl ScanSink for Sink {
 }
 
 impl QueryJob {
-    pub fn start(request: QueryRequest, wake: impl Fn() + Send + Sync + 'static) -> Self {
-        let cancel = Arc::new(AtomicBool::new(false));
+    pub fn start(
+        request: QueryRequest,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Result<Self, String> {
         let progress = Arc::new(Progress::default());
-        let (sender, receiver) = mpsc::channel();
-        let job_cancel = Arc::clone(&cancel);
+        let wake: Arc<dyn Fn() + Send + Sync> = Arc::new(wake);
         let sink = Sink {
             progress: Arc::clone(&progress),
-            wake: Box::new(wake),
+            wake: Arc::clone(&wake),
         };
-        std::thread::spawn(move || {
-            let done = run_query(request, &job_cancel, &sink);
-            let _ = sender.send(done);
-            (sink.wake)();
-        });
-        Self {
-            cancel,
-            progress,
-            receiver,
-        }
+        let job = Job::spawn(
+            "mocurve-query",
+            move |cancel| run_query(request, cancel, &sink),
+            move || wake(),
+        )?;
+        Ok(Self { progress, job })
     }
 
-    pub fn poll(&self) -> Option<QueryDone> {
-        self.receiver.try_recv().ok()
+    pub fn poll(&mut self) -> Option<QueryDone> {
+        self.job.poll()
     }
 
+    /// Stops the scan early: its partial result still arrives, marked cancelled.
     pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
+        self.job.cancel();
     }
 }
 

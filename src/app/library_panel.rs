@@ -1,89 +1,121 @@
 //! The library panel: every motion with name, label, frames, fps and duration; a text and a
 //! label filter; the files that failed, each with its error; loading progress.
 
-use super::Explorer;
+use super::Loaded;
+use super::jobs::LoadJob;
 use egui::Ui;
 
-/// What the panel asks of the explorer.
-pub enum Action {
-    Select(usize),
+/// The library panel and its filters.
+#[derive(Debug, Default)]
+pub struct LibraryPanel {
+    /// Text the name or the label must contain (any case).
+    pub filter: String,
+    /// The label the motions must have (empty: any).
+    pub label_filter: String,
 }
 
-/// Shows the library; returns the motion clicked, if any.
-pub fn show(ui: &mut Ui, app: &mut Explorer) -> Option<Action> {
-    let mut action = None;
-    ui.heading("Library");
-    if let Some(job) = &app.load_job {
-        let (done, total) = job.progress.counts();
-        ui.label(format!("Loading {}", job.source.describe()));
-        ui.add(
-            egui::ProgressBar::new(job.progress.fraction())
-                .text(format!("{done} / {total} files"))
-                .animate(true),
-        );
-    }
-    let Some(library) = &app.library else {
-        if app.load_job.is_none() {
-            ui.label("No library. Open a folder (Ctrl+O) or drop files here.");
+impl LibraryPanel {
+    /// Shows the library (and the load under way); returns the motion clicked, if any.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        library: Option<&Loaded>,
+        load: Option<&LoadJob>,
+        selected: Option<usize>,
+    ) -> Option<usize> {
+        ui.heading("Library");
+        if let Some(job) = load {
+            let (done, total) = job.progress.counts();
+            ui.label(format!("Loading {}", job.source.describe()));
+            ui.add(
+                egui::ProgressBar::new(job.progress.fraction())
+                    .text(format!("{done} / {total} files"))
+                    .animate(true),
+            );
         }
-        return None;
-    };
-    ui.label(format!(
-        "{} — {} motions, {} failed",
-        library.source.describe(),
-        library.clips.len(),
-        library.failures.len()
-    ));
-    ui.horizontal(|ui| {
-        let label = ui.label("Filter");
-        ui.add(
-            egui::TextEdit::singleline(&mut app.filter)
-                .hint_text("name or label")
-                .desired_width(140.0),
-        )
-        .labelled_by(label.id);
-    });
-    egui::ComboBox::from_label("label")
-        .selected_text(if app.label_filter.is_empty() {
-            "all labels"
-        } else {
-            app.label_filter.as_str()
-        })
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut app.label_filter, String::new(), "all labels");
-            for label in &library.labels {
-                ui.selectable_value(&mut app.label_filter, label.clone(), label);
+        let Some(library) = library else {
+            if load.is_none() {
+                ui.label("No library. Open a folder (Ctrl+O) or drop files here.");
             }
+            return None;
+        };
+        ui.label(format!(
+            "{} — {} motions, {} failed",
+            library.source.describe(),
+            library.clips.len(),
+            library.failures.len()
+        ));
+        self.filters(ui, &library.labels);
+        let shown = self.shown(library);
+        failures(ui, library);
+        ui.separator();
+        list(ui, library, &shown, selected)
+    }
+
+    fn filters(&mut self, ui: &mut Ui, labels: &[String]) {
+        ui.horizontal(|ui| {
+            let label = ui.label("Filter");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.filter)
+                    .hint_text("name or label")
+                    .desired_width(140.0),
+            )
+            .labelled_by(label.id);
         });
-    let needle = app.filter.to_lowercase();
-    let shown: Vec<usize> = (0..library.clips.len())
-        .filter(|&i| {
-            let Some(clip) = library.clips.info(i) else {
-                return false;
-            };
-            let label = clip.label.as_deref().unwrap_or("");
-            (app.label_filter.is_empty() || label == app.label_filter)
-                && (needle.is_empty()
-                    || clip.name.to_lowercase().contains(&needle)
-                    || label.to_lowercase().contains(&needle))
-        })
-        .collect();
-    if !library.failures.is_empty() {
-        egui::CollapsingHeader::new(format!("{} files failed to load", library.failures.len()))
-            .default_open(true)
-            .show(ui, |ui| {
-                for failure in &library.failures {
-                    let name = failure.file.file_name().map_or_else(
-                        || failure.file.display().to_string(),
-                        |n| n.to_string_lossy().to_string(),
-                    );
-                    ui.colored_label(ui.visuals().error_fg_color, name)
-                        .on_hover_text(failure.file.display().to_string());
-                    ui.label(failure.error.to_string());
+        egui::ComboBox::from_label("label")
+            .selected_text(if self.label_filter.is_empty() {
+                "all labels"
+            } else {
+                self.label_filter.as_str()
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.label_filter, String::new(), "all labels");
+                for label in labels {
+                    ui.selectable_value(&mut self.label_filter, label.clone(), label);
                 }
             });
     }
-    ui.separator();
+
+    /// The motions the filters let through.
+    fn shown(&self, library: &Loaded) -> Vec<usize> {
+        let needle = self.filter.to_lowercase();
+        (0..library.clips.len())
+            .filter(|&i| {
+                let Some(clip) = library.clips.info(i) else {
+                    return false;
+                };
+                let label = clip.label.as_deref().unwrap_or("");
+                (self.label_filter.is_empty() || label == self.label_filter)
+                    && (needle.is_empty()
+                        || clip.name.to_lowercase().contains(&needle)
+                        || label.to_lowercase().contains(&needle))
+            })
+            .collect()
+    }
+}
+
+fn failures(ui: &mut Ui, library: &Loaded) {
+    if library.failures.is_empty() {
+        return;
+    }
+    egui::CollapsingHeader::new(format!("{} files failed to load", library.failures.len()))
+        .default_open(true)
+        .show(ui, |ui| {
+            for failure in &library.failures {
+                let name = failure.file.file_name().map_or_else(
+                    || failure.file.display().to_string(),
+                    |n| n.to_string_lossy().to_string(),
+                );
+                ui.colored_label(ui.visuals().error_fg_color, name)
+                    .on_hover_text(failure.file.display().to_string());
+                ui.label(failure.error.to_string());
+            }
+        });
+}
+
+/// The motions `shown`, one row each; returns the one clicked.
+fn list(ui: &mut Ui, library: &Loaded, shown: &[usize], selected: Option<usize>) -> Option<usize> {
+    let mut clicked = None;
     egui::ScrollArea::vertical()
         .id_salt("library list")
         .auto_shrink([false, false])
@@ -92,8 +124,7 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) -> Option<Action> {
                 let Some(clip) = library.clips.info(i) else {
                     continue;
                 };
-                let selected = app.selected == Some(i);
-                let response = ui.selectable_label(selected, &clip.name);
+                let response = ui.selectable_label(selected == Some(i), &clip.name);
                 ui.small(format!(
                     "{} · {} frames · {:.0} fps · {:.1} s",
                     clip.label.as_deref().unwrap_or("no label"),
@@ -102,9 +133,9 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) -> Option<Action> {
                     clip.duration_secs()
                 ));
                 if response.clicked() {
-                    action = Some(Action::Select(i));
+                    clicked = Some(i);
                 }
             }
         });
-    action
+    clicked
 }

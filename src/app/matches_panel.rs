@@ -2,23 +2,69 @@
 //! and cancel; ranked matches with rank, name, label, distance, lower bound and the stage that
 //! decided each; P1 of the index and P2 of the scan; export as CSV or JSON.
 
+use super::Results;
+use super::clips::Clips;
 use super::export::Format;
-use super::{DialogRequest, Explorer};
+use super::query::Search;
 use crate::search::Stage;
 use egui::Ui;
 
-/// Shows the query controls and the results.
-pub fn show(ui: &mut Ui, app: &mut Explorer) {
-    ui.heading("Query");
-    let Some(clips) = app
-        .library
-        .as_ref()
-        .map(|l| std::sync::Arc::clone(&l.clips))
-    else {
-        ui.label("Open a library first.");
-        return;
-    };
-    match &app.query {
+/// What the matches panel asks of the explorer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MatchesAction {
+    /// Run the query (the selected motion becomes it if there is none).
+    Run,
+    Cancel,
+    /// Compare the query with this motion.
+    Compare(usize),
+    Export(Format),
+}
+
+/// The query controls and the ranked matches.
+#[derive(Debug, Default)]
+pub struct MatchesPanel;
+
+impl MatchesPanel {
+    /// Shows the query and its results; `can_run` when there is a query or a motion to make
+    /// one of, `compare_with` the match compared.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        clips: Option<&Clips>,
+        search: &Search,
+        can_run: bool,
+        compare_with: Option<usize>,
+    ) -> Option<MatchesAction> {
+        ui.heading("Query");
+        let Some(clips) = clips else {
+            ui.label("Open a library first.");
+            return None;
+        };
+        let mut action = query_controls(ui, clips, search, can_run);
+        let results = search.results()?;
+        summary(ui, results);
+        ui.horizontal(|ui| {
+            if ui.button("Export CSV").clicked() {
+                action = Some(MatchesAction::Export(Format::Csv));
+            }
+            if ui.button("Export JSON").clicked() {
+                action = Some(MatchesAction::Export(Format::Json));
+            }
+        });
+        let clicked = matches_grid(ui, clips, results, compare_with);
+        outcomes(ui, clips, results);
+        clicked.map(MatchesAction::Compare).or(action)
+    }
+}
+
+fn query_controls(
+    ui: &mut Ui,
+    clips: &Clips,
+    search: &Search,
+    can_run: bool,
+) -> Option<MatchesAction> {
+    let mut action = None;
+    match &search.query {
         Some(q) => {
             let name = clips
                 .info(q.motion)
@@ -33,22 +79,18 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         }
     }
     ui.horizontal(|ui| {
-        let can_run = app.query.is_some() || app.selected.is_some();
         if ui
             .add_enabled(can_run, egui::Button::new("Run query"))
             .on_hover_text("Run the query (Enter)")
             .clicked()
         {
-            if app.query.is_none() {
-                app.set_query_from_selection();
-            }
-            app.run_query();
+            action = Some(MatchesAction::Run);
         }
-        if app.query_job.is_some() && ui.button("Cancel").on_hover_text("Esc").clicked() {
-            app.cancel_query();
+        if search.job().is_some() && ui.button("Cancel").on_hover_text("Esc").clicked() {
+            action = Some(MatchesAction::Cancel);
         }
     });
-    if let Some(job) = &app.query_job {
+    if let Some(job) = search.job() {
         let (done, total) = job.progress.counts();
         ui.add(
             egui::ProgressBar::new(job.progress.fraction())
@@ -56,18 +98,20 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                 .animate(true),
         );
     }
-    if let Some(error) = &app.query_error {
+    if let Some(error) = search.error() {
         ui.colored_label(ui.visuals().error_fg_color, error);
     }
-    if let Some(p1) = &app.p1 {
+    if let Some(p1) = search.p1() {
         ui.label(format!(
             "P1 (points kept by simplification): curves {:.1}%, upper {:.1}%, lower {:.1}%",
             p1.curves, p1.upper, p1.lower
         ));
     }
-    let Some(results) = &app.results else {
-        return;
-    };
+    action
+}
+
+/// Exact or approximate, cancelled or not, and P2.
+fn summary(ui: &mut Ui, results: &Results) {
     let stats = &results.result.stats;
     ui.separator();
     if results.result.exact {
@@ -92,14 +136,15 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
         stats.elapsed_ms,
         results.index_ms
     ));
-    ui.horizontal(|ui| {
-        if ui.button("Export CSV").clicked() {
-            app.dialog = Some(DialogRequest::Export(Format::Csv));
-        }
-        if ui.button("Export JSON").clicked() {
-            app.dialog = Some(DialogRequest::Export(Format::Json));
-        }
-    });
+}
+
+/// The ranked matches; returns the one clicked.
+fn matches_grid(
+    ui: &mut Ui,
+    clips: &Clips,
+    results: &Results,
+    compare_with: Option<usize>,
+) -> Option<usize> {
     let mut clicked = None;
     egui::ScrollArea::vertical()
         .id_salt("matches")
@@ -118,9 +163,8 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                             continue;
                         };
                         ui.label(format!("{}", rank + 1));
-                        let selected = app.compare_with == Some(m.motion);
                         if ui
-                            .selectable_label(selected, &clip.name)
+                            .selectable_label(compare_with == Some(m.motion), &clip.name)
                             .on_hover_text("Compare with the query")
                             .clicked()
                         {
@@ -139,6 +183,11 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                     }
                 });
         });
+    clicked
+}
+
+/// Every candidate's stage, folded.
+fn outcomes(ui: &mut Ui, clips: &Clips, results: &Results) {
     egui::CollapsingHeader::new("Every candidate's stage")
         .default_open(false)
         .show(ui, |ui| {
@@ -157,9 +206,6 @@ pub fn show(ui: &mut Ui, app: &mut Explorer) {
                     }
                 });
         });
-    if let Some(motion) = clicked {
-        app.compare(motion);
-    }
 }
 
 /// How a stage reads in the UI.

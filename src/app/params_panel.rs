@@ -102,8 +102,18 @@ fn cost_label(cost: CostMode) -> &'static str {
         .map_or("?", |(_, label)| label)
 }
 
-/// Shows the parameters; true when any changed.
-pub fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
+/// The parameters panel (its state is the settings it edits).
+#[derive(Debug, Default)]
+pub struct ParamsPanel;
+
+impl ParamsPanel {
+    /// Shows the parameters; true when any changed.
+    pub fn ui(&mut self, ui: &mut Ui, settings: &mut Settings) -> bool {
+        show(ui, settings)
+    }
+}
+
+fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
     let before = settings.clone();
     let p = &mut settings.params;
     ui.add(
