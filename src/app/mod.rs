@@ -13,6 +13,7 @@ pub mod clips;
 pub mod compare_panel;
 pub mod comparison;
 pub mod export;
+mod frame;
 pub mod jobs;
 pub mod library_panel;
 pub mod loaded;
@@ -25,20 +26,19 @@ pub mod skeleton_view;
 
 use crate::library::cache::FeatureCache;
 use crate::search::ScanResult;
-use compare_panel::{CompareContext, ComparePanel};
+use compare_panel::ComparePanel;
 use comparison::ComparisonKey;
 use export::Format;
 use jobs::{LoadJob, Source};
 use library_panel::LibraryPanel;
 pub use loaded::{Loaded, most_varying_curve};
-use matches_panel::{MatchesAction, MatchesPanel};
-use motion_panel::{Band, MotionAction, MotionContext, MotionPanel, Player};
+use matches_panel::MatchesPanel;
+use motion_panel::{Band, MotionPanel, Player};
 use params_panel::ParamsPanel;
 pub use params_panel::Settings;
 use query::Search;
 pub use shell::run;
 use skeleton_view::Camera;
-use std::path::PathBuf;
 
 /// How long the parameters must rest before the query re-runs, seconds.
 pub const DEBOUNCE_SECS: f64 = 0.25;
@@ -387,258 +387,6 @@ impl Explorer {
         self.view = View::Comparison;
         if let Some(r) = self.search.results() {
             self.player.frame = r.query.frames.0;
-        }
-    }
-
-    fn keyboard(&mut self, ctx: &egui::Context) {
-        if ctx.egui_wants_keyboard_input() {
-            return;
-        }
-        let (space, enter, escape, left, right, open) = ctx.input(|i| {
-            (
-                i.key_pressed(egui::Key::Space),
-                i.key_pressed(egui::Key::Enter),
-                i.key_pressed(egui::Key::Escape),
-                i.key_pressed(egui::Key::ArrowLeft),
-                i.key_pressed(egui::Key::ArrowRight),
-                i.modifiers.command && i.key_pressed(egui::Key::O),
-            )
-        });
-        if space {
-            self.player.playing = !self.player.playing;
-        }
-        if enter {
-            if self.search.query.is_none() {
-                self.set_query_from_selection();
-            } else {
-                self.run_query();
-            }
-        }
-        if escape {
-            self.cancel_query();
-        }
-        if left {
-            self.player.frame = self.player.frame.saturating_sub(1);
-        }
-        if right {
-            self.player.frame += 1;
-        }
-        if open {
-            self.dialog = Some(DialogRequest::OpenFolder);
-        }
-    }
-
-    fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .collect()
-        });
-        if let Some(first) = dropped.first() {
-            if dropped.len() > 1 {
-                self.status = format!(
-                    "{} items dropped: opening {} (drop a folder to open many files)",
-                    dropped.len(),
-                    first.display()
-                );
-            }
-            self.open(Source::Path(first.clone()));
-        }
-    }
-
-    fn frame_length(&self) -> Option<(usize, f64)> {
-        let library = self.library.as_ref()?;
-        let info = library.clips.info(self.selected?)?;
-        Some((info.frames, info.frame_time_secs))
-    }
-
-    /// Draws the whole explorer into `ui` and does the frame's work.
-    pub fn ui(&mut self, ui: &mut egui::Ui) {
-        let ctx = ui.ctx().clone();
-        if self.load_job.is_none()
-            && let Some(source) = self.pending_open.take()
-        {
-            self.start_load(source, &ctx);
-        }
-        self.poll_load();
-        if self.search.update(self.library.as_ref(), &ctx) {
-            self.results_arrived();
-        }
-        self.keyboard(&ctx);
-        self.dropped_files(&ctx);
-        let now = ctx.input(|i| i.time);
-        let dt = ctx.input(|i| f64::from(i.stable_dt).min(0.1));
-        if let Some((frames, frame_time)) = self.frame_length() {
-            self.player.advance(dt, frames, frame_time);
-            if self.player.playing {
-                ctx.request_repaint();
-            }
-        }
-        self.top_bar(ui);
-        egui::Panel::left("library panel")
-            .resizable(true)
-            .default_size(290.0)
-            .show(ui, |ui| {
-                let load = self.load_job.as_ref();
-                let library = self.library.as_ref();
-                if let Some(i) = self.library_panel.ui(ui, library, load, self.selected) {
-                    self.select(i);
-                }
-            });
-        egui::Panel::right("query panel")
-            .resizable(true)
-            .default_size(400.0)
-            .show(ui, |ui| self.query_panel(ui, now));
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.selectable_value(&mut self.view, View::Motion, "Motion");
-                ui.selectable_value(&mut self.view, View::Comparison, "Comparison");
-            });
-            ui.separator();
-            match self.view {
-                View::Motion => self.motion_view(ui),
-                View::Comparison => self.comparison_view(ui),
-            }
-        });
-        self.search.debounce(now, &self.settings, &ctx);
-        if self.load_job.is_some() || self.search.is_busy() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(50));
-        }
-    }
-
-    /// The parameters and the query with its matches.
-    fn query_panel(&mut self, ui: &mut egui::Ui, now: f64) {
-        let mut action = None;
-        egui::ScrollArea::vertical()
-            .id_salt("query panel scroll")
-            .show(ui, |ui| {
-                egui::CollapsingHeader::new("Parameters")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        if self.params_panel.ui(ui, &mut self.settings) {
-                            self.parameters_changed(now);
-                        }
-                        ui.checkbox(&mut self.search.include_self, "include the query itself");
-                    });
-                ui.separator();
-                let can_run = self.search.query.is_some() || self.selected.is_some();
-                let clips = self.library.as_ref().map(|l| l.clips.as_ref());
-                action = self
-                    .matches_panel
-                    .ui(ui, clips, &self.search, can_run, self.compare_with);
-            });
-        match action {
-            Some(MatchesAction::Run) => {
-                if self.search.query.is_none() {
-                    self.set_query_from_selection();
-                }
-                self.run_query();
-            }
-            Some(MatchesAction::Cancel) => self.cancel_query(),
-            Some(MatchesAction::Compare(motion)) => self.compare(motion),
-            Some(MatchesAction::Export(format)) => {
-                self.dialog = Some(DialogRequest::Export(format))
-            }
-            None => {}
-        }
-    }
-
-    /// The parameters changed: the query re-runs after the debounce; the heading curves are
-    /// added or dropped.
-    fn parameters_changed(&mut self, now: f64) {
-        self.search.parameters_changed(now);
-        if let Some(library) = &mut self.library
-            && library.heading != self.settings.heading
-        {
-            if let Err(e) = library.set_heading(self.settings.heading) {
-                self.settings.heading = false;
-                self.status = e;
-            }
-            self.search.curves_changed();
-        }
-    }
-
-    fn motion_view(&mut self, ui: &mut egui::Ui) {
-        let Some(library) = &self.library else {
-            return;
-        };
-        let Some(motion) = self.selected.filter(|&i| i < library.clips.len()) else {
-            ui.label("Select a motion in the library.");
-            return;
-        };
-        let cx = MotionContext {
-            library,
-            motion,
-            params: self.settings.params,
-            player: &mut self.player,
-            camera: &mut self.camera,
-        };
-        if self.motion_panel.ui(ui, cx) == Some(MotionAction::UseAsQuery) {
-            self.set_query_from_selection();
-        }
-    }
-
-    fn comparison_view(&mut self, ui: &mut egui::Ui) {
-        if self.compare_with.is_none() {
-            ui.label("Run a query and click a match to compare it with the query.");
-            return;
-        }
-        let key = self.comparison_key();
-        let (Some(library), Some(results)) = (&self.library, self.search.results()) else {
-            ui.label("Nothing to compare: run the query again.");
-            return;
-        };
-        let (query, candidate) = (results.query.motion, self.compare_with);
-        if library.curves.get(query).is_none()
-            || candidate.is_none_or(|c| library.curves.get(c).is_none())
-        {
-            ui.label("Nothing to compare: run the query again.");
-            return;
-        }
-        let cx = CompareContext {
-            library,
-            results,
-            key,
-            player: &mut self.player,
-            camera: &mut self.camera,
-        };
-        self.compare_panel.ui(ui, cx);
-    }
-
-    fn top_bar(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::top("top bar").show(ui, |ui| {
-            egui::MenuBar::new().ui(ui, |ui| {
-                ui.menu_button("File", |ui| self.file_menu(ui));
-                ui.separator();
-                ui.label(&self.status);
-            });
-        });
-    }
-
-    fn file_menu(&mut self, ui: &mut egui::Ui) {
-        if ui.button("Open file…").clicked() {
-            self.dialog = Some(DialogRequest::OpenFile);
-        }
-        if ui.button("Open folder…  (Ctrl+O)").clicked() {
-            self.dialog = Some(DialogRequest::OpenFolder);
-        }
-        if ui.button("Open the demo library").clicked() {
-            self.open(Source::Demo);
-        }
-        ui.separator();
-        let has_results = self.search.results().is_some();
-        for (format, label) in [
-            (Format::Csv, "Export matches as CSV…"),
-            (Format::Json, "Export matches as JSON…"),
-        ] {
-            if ui
-                .add_enabled(has_results, egui::Button::new(label))
-                .clicked()
-            {
-                self.dialog = Some(DialogRequest::Export(format));
-            }
         }
     }
 }

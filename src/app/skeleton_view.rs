@@ -92,11 +92,8 @@ fn canonical_index(joint: CanonicalJoint) -> usize {
         .unwrap_or(0)
 }
 
-/// Shows `clip` at `frame` in a square of `size` points; dragging orbits, scrolling zooms.
-pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: Vec2) {
-    let (response, painter) = ui.allocate_painter(size, Sense::drag());
-    let rect = response.rect;
-    painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
+/// Dragging orbits, scrolling zooms.
+fn steer(ui: &Ui, response: &egui::Response, camera: &mut Camera) {
     if response.dragged() {
         let d = response.drag_delta();
         camera.yaw += d.x * 0.01;
@@ -108,69 +105,121 @@ pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: V
             camera.zoom = (camera.zoom * (1.0 + scroll * 0.002)).clamp(0.2, 8.0);
         }
     }
-    let posed = pose(clip, frame);
-    let rest = pose(clip, 0);
-    let up = clip.up_axis.vector().normalize_or(DVec3::Y);
-    let helper = if up.z.abs() < 0.9 { DVec3::Z } else { DVec3::X };
-    let forward = (helper - up * helper.dot(up)).normalize_or(DVec3::Z);
-    let right = up.cross(forward);
-    let root = posed.canonical[canonical_index(CanonicalJoint::Root)];
-    let height_of = |p: DVec3| p.dot(up);
-    let ground = posed
-        .joints
-        .iter()
-        .map(|&p| height_of(p))
-        .fold(f64::INFINITY, f64::min);
-    let rest_root = rest.canonical[canonical_index(CanonicalJoint::Root)];
-    let radius = rest
-        .joints
-        .iter()
-        .map(|p| (*p - rest_root).length())
-        .fold(1e-6, f64::max);
-    let scale = f64::from(rect.width().min(rect.height())) * 0.42 / radius * f64::from(camera.zoom);
-    let (sy, cy) = f64::from(camera.yaw).sin_cos();
-    let (sp, cp) = f64::from(camera.pitch).sin_cos();
-    // The view centre: the root, at the body's middle height.
-    let centre = root - up * (height_of(root) - ground) * 0.1;
-    let project = |p: DVec3| -> Pos2 {
-        let d = p - centre;
-        let (x, y, z) = (d.dot(right), d.dot(up), d.dot(forward));
+}
+
+/// The view of a posed clip: world axes (up, right, forward), the centre and the scale.
+struct Projection {
+    up: DVec3,
+    right: DVec3,
+    forward: DVec3,
+    centre: DVec3,
+    /// The root on the ground.
+    ground_origin: DVec3,
+    /// The rest pose's reach from the root (the grid's spacing follows it).
+    radius: f64,
+    scale: f64,
+    yaw: (f64, f64),
+    pitch: (f64, f64),
+    screen_centre: Pos2,
+}
+
+impl Projection {
+    fn new(clip: &Clip, posed: &Posed, camera: &Camera, rect: egui::Rect) -> Self {
+        let rest = pose(clip, 0);
+        let up = clip.up_axis.vector().normalize_or(DVec3::Y);
+        let helper = if up.z.abs() < 0.9 { DVec3::Z } else { DVec3::X };
+        let forward = (helper - up * helper.dot(up)).normalize_or(DVec3::Z);
+        let right = up.cross(forward);
+        let root = posed.canonical[canonical_index(CanonicalJoint::Root)];
+        let height_of = |p: DVec3| p.dot(up);
+        let ground = posed
+            .joints
+            .iter()
+            .map(|&p| height_of(p))
+            .fold(f64::INFINITY, f64::min);
+        let rest_root = rest.canonical[canonical_index(CanonicalJoint::Root)];
+        let radius = rest
+            .joints
+            .iter()
+            .map(|p| (*p - rest_root).length())
+            .fold(1e-6, f64::max);
+        let scale =
+            f64::from(rect.width().min(rect.height())) * 0.42 / radius * f64::from(camera.zoom);
+        Self {
+            up,
+            right,
+            forward,
+            // The view centre: the root, at the body's middle height.
+            centre: root - up * (height_of(root) - ground) * 0.1,
+            ground_origin: root - up * (height_of(root) - ground),
+            radius,
+            scale,
+            yaw: f64::from(camera.yaw).sin_cos(),
+            pitch: f64::from(camera.pitch).sin_cos(),
+            screen_centre: rect.center(),
+        }
+    }
+
+    fn project(&self, p: DVec3) -> Pos2 {
+        let ((sy, cy), (sp, cp)) = (self.yaw, self.pitch);
+        let d = p - self.centre;
+        let (x, y, z) = (d.dot(self.right), d.dot(self.up), d.dot(self.forward));
         let x1 = x * cy - z * sy;
         let z1 = x * sy + z * cy;
         let y1 = y * cp - z1 * sp;
         Pos2::new(
-            rect.center().x + (x1 * scale) as f32,
-            rect.center().y - (y1 * scale) as f32,
+            self.screen_centre.x + (x1 * self.scale) as f32,
+            self.screen_centre.y - (y1 * self.scale) as f32,
         )
-    };
-    // A ground grid under the root, fixed to the world so travel shows.
-    let spacing = radius * 0.5;
-    let grid_stroke = Stroke::new(1.0, ui.visuals().weak_text_color().gamma_multiply(0.5));
-    let ground_origin = root - up * (height_of(root) - ground);
-    let (gx, gz) = (
-        (ground_origin.dot(right) / spacing).round(),
-        (ground_origin.dot(forward) / spacing).round(),
-    );
-    let at_ground = |a: f64, b: f64| {
-        ground_origin
-            + right * (a - ground_origin.dot(right))
-            + forward * (b - ground_origin.dot(forward))
-    };
-    for n in -4..=4 {
-        let n = f64::from(n);
-        let (a0, a1) = ((gx - 4.0) * spacing, (gx + 4.0) * spacing);
-        let (b0, b1) = ((gz - 4.0) * spacing, (gz + 4.0) * spacing);
-        let a = (gx + n) * spacing;
-        let b = (gz + n) * spacing;
-        painter.line_segment(
-            [project(at_ground(a, b0)), project(at_ground(a, b1))],
-            grid_stroke,
-        );
-        painter.line_segment(
-            [project(at_ground(a0, b)), project(at_ground(a1, b))],
-            grid_stroke,
-        );
     }
+
+    /// A ground grid under the root, fixed to the world so travel shows.
+    fn grid(&self, painter: &egui::Painter, stroke: Stroke) {
+        let (o, right, forward) = (self.ground_origin, self.right, self.forward);
+        let spacing = self.radius * 0.5;
+        let (gx, gz) = (
+            (o.dot(right) / spacing).round(),
+            (o.dot(forward) / spacing).round(),
+        );
+        let at_ground =
+            |a: f64, b: f64| o + right * (a - o.dot(right)) + forward * (b - o.dot(forward));
+        for n in -4..=4 {
+            let n = f64::from(n);
+            let (a0, a1) = ((gx - 4.0) * spacing, (gx + 4.0) * spacing);
+            let (b0, b1) = ((gz - 4.0) * spacing, (gz + 4.0) * spacing);
+            let a = (gx + n) * spacing;
+            let b = (gz + n) * spacing;
+            painter.line_segment(
+                [
+                    self.project(at_ground(a, b0)),
+                    self.project(at_ground(a, b1)),
+                ],
+                stroke,
+            );
+            painter.line_segment(
+                [
+                    self.project(at_ground(a0, b)),
+                    self.project(at_ground(a1, b)),
+                ],
+                stroke,
+            );
+        }
+    }
+}
+
+/// Shows `clip` at `frame` in a square of `size` points; dragging orbits, scrolling zooms.
+pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: Vec2) {
+    let (response, painter) = ui.allocate_painter(size, Sense::drag());
+    let rect = response.rect;
+    painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
+    steer(ui, &response, camera);
+    let posed = pose(clip, frame);
+    let view = Projection::new(clip, &posed, camera, rect);
+    let project = |p: DVec3| view.project(p);
+    view.grid(
+        &painter,
+        Stroke::new(1.0, ui.visuals().weak_text_color().gamma_multiply(0.5)),
+    );
     // The rig's own bones.
     let rig_stroke = Stroke::new(1.5, Color32::from_gray(150));
     for (i, joint) in clip.motion.skeleton.joints.iter().enumerate() {
