@@ -547,3 +547,93 @@ fn comparison_frame_time_at_length_1024() {
         times[frames - 1]
     );
 }
+
+#[test]
+fn the_comparison_is_computed_once_per_match_and_parameters() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "run_normal_001.bvh");
+    let matches: Vec<usize> = harness
+        .state()
+        .results()
+        .unwrap()
+        .result
+        .matches
+        .iter()
+        .map(|m| m.motion)
+        .collect();
+    harness.state_mut().compare(matches[0]);
+    settle(&mut harness);
+    let computed = |h: &Harness<'static, Explorer>| {
+        std::ptr::from_ref(h.state().comparison().expect("computed"))
+    };
+    let first = computed(&harness);
+    assert_eq!(
+        harness.state().comparison().unwrap().key.candidate,
+        matches[0]
+    );
+    // Playing redraws every frame from the same comparison.
+    harness.state_mut().player_mut().playing = true;
+    harness.run_steps(10);
+    assert_eq!(computed(&harness), first, "not recomputed while playing");
+    harness.state_mut().player_mut().playing = false;
+    // Another match, then other parameters: each a new comparison.
+    harness.state_mut().compare(matches[1]);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().comparison().unwrap().key.candidate,
+        matches[1]
+    );
+    assert_ne!(computed(&harness), first);
+    let second = computed(&harness);
+    harness
+        .get_by_role_and_label(Role::Slider, "epsilon")
+        .set_value_accesskit(0.3);
+    settle(&mut harness);
+    let comparison = harness.state().comparison().unwrap();
+    assert_ne!(std::ptr::from_ref(comparison), second);
+    assert_eq!(
+        comparison.key.params.band(),
+        38,
+        "epsilon 0.3 at length 128"
+    );
+    assert_eq!(comparison.key.candidate, matches[1]);
+}
+
+#[test]
+fn a_job_runs_on_a_named_thread_and_dropping_it_cancels_and_joins() {
+    use mocurve::app::jobs::Job;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    // Answers at once, from a thread with the job's name.
+    let mut job = Job::spawn(
+        "mocurve-test",
+        |_| std::thread::current().name().map(str::to_string),
+        || {},
+    )
+    .unwrap();
+    let started = Instant::now();
+    let name = loop {
+        if let Some(name) = job.poll() {
+            break name;
+        }
+        assert!(started.elapsed() < Duration::from_secs(10));
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    assert_eq!(name.as_deref(), Some("mocurve-test"));
+    // Works until cancelled: the drop cancels it and waits for it.
+    let finished = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&finished);
+    let job = Job::spawn(
+        "mocurve-test",
+        move |cancel: &AtomicBool| {
+            while !cancel.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            flag.store(true, Ordering::Relaxed);
+        },
+        || {},
+    )
+    .unwrap();
+    assert!(!finished.load(Ordering::Relaxed));
+    drop(job);
+    assert!(finished.load(Ordering::Relaxed), "joined after the cancel");
+}

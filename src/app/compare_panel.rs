@@ -76,11 +76,18 @@ impl ComparePanel {
         if let Some(job) = &mut self.job
             && let Some(done) = job.poll()
         {
-            if let Some(comparison) = done {
-                if self.curve.is_none() {
-                    self.curve = Some(comparison.largest);
+            match done {
+                Some(comparison) => {
+                    if self.curve.is_none() {
+                        self.curve = Some(comparison.largest);
+                    }
+                    self.shown = Some(Arc::new(comparison));
                 }
-                self.shown = Some(Arc::new(comparison));
+                // Only a cancelled job (never a live one) or missing curves get here.
+                None => {
+                    let error = "Nothing to compare: run the query again.".to_string();
+                    self.failed = Some((job.key.clone(), error));
+                }
             }
             self.job = None;
         }
