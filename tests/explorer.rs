@@ -324,7 +324,7 @@ fn space_plays_and_pauses_the_motion() {
 fn a_frame_range_dragged_on_the_plot_becomes_the_query() {
     let mut harness = harness(Source::Demo);
     select(&mut harness, "run_normal_001.bvh");
-    let rect = harness.state().curves_plot_rect().unwrap();
+    let rect = harness.get_by_label("curves plot").rect();
     let at = |f: f32| egui::pos2(rect.left() + f * rect.width(), rect.center().y);
     harness.hover_at(at(0.3));
     harness.step();

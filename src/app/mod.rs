@@ -164,11 +164,6 @@ impl Explorer {
         self.motion_panel.curve_visible(k)
     }
 
-    /// Where the motion view's curves plot was laid out last.
-    pub fn curves_plot_rect(&self) -> Option<egui::Rect> {
-        self.motion_panel.plot_rect()
-    }
-
     /// The frames selected on the curves plot (end exclusive).
     pub fn selection(&self) -> Option<(usize, usize)> {
         self.motion_panel.selection()

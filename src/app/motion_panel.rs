@@ -151,8 +151,6 @@ pub struct MotionPanel {
     focus: usize,
     selection: Option<(usize, usize)>,
     drag_anchor: Option<usize>,
-    /// Where the curves plot was laid out last.
-    plot_rect: Option<egui::Rect>,
     envelope: Option<Envelope>,
 }
 
@@ -164,7 +162,6 @@ impl Default for MotionPanel {
             focus: 0,
             selection: None,
             drag_anchor: None,
-            plot_rect: None,
             envelope: None,
         }
     }
@@ -192,11 +189,6 @@ impl MotionPanel {
     /// The envelope band of the focus curve, as last computed.
     pub fn band(&self) -> Option<Band> {
         self.envelope.as_ref().map(|e| e.band)
-    }
-
-    /// Where the curves plot was laid out last.
-    pub fn plot_rect(&self) -> Option<egui::Rect> {
-        self.plot_rect
     }
 
     /// Shows motion `cx.motion`.
@@ -358,7 +350,10 @@ impl MotionPanel {
                 plot.add(VLine::new("time", cursor).color(Color32::from_rgb(200, 30, 30)));
                 plot.pointer_coordinate()
             });
-        self.plot_rect = Some(response.response.rect);
+        // Named for assistive technology (and for tests, which find it by this label).
+        response
+            .response
+            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "curves plot"));
         self.drag_frames(&response.response, response.inner, player, n);
     }
 
