@@ -49,11 +49,6 @@ impl ComparePanel {
         self.shown.as_deref()
     }
 
-    /// The curve shown.
-    pub fn curve(&self) -> Option<usize> {
-        self.curve
-    }
-
     /// The outlier area S(V̄, Û, L̂) of the curve shown (LB_Keogh_Lowe, paper form).
     pub fn outlier_area(&self) -> Option<f64> {
         let comparison = self.shown.as_ref()?;

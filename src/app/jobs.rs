@@ -257,7 +257,7 @@ fn load(
             Opened::parsed(library)
         }
         (Source::Path(path), Some(cache)) => {
-            match cache.open_with_progress(path, &options, params, &report) {
+            match cache.open_with_progress(path, &options, params, report) {
                 Ok(library) => Opened::cached(library, options),
                 // Parameters the index cannot take: open without it.
                 Err(_) => {
