@@ -1,0 +1,404 @@
+//! The exact ordered scan (SPEC §8), for every exact mode but brute force: a cheap bound for
+//! every candidate (the first pass, block by block on several threads), then visits in
+//! increasing bound order sharing the best-so-far, each pruned by the mode's tighter bounds
+//! (the cascade's second stage, [`super::stages::VisitBound`]) before a cDTW that abandons
+//! early, until the next bound reaches the k-th best. It returns what brute force returns
+//! (ties aside): every bound is a lower bound of the distance, and nothing is dropped whose
+//! bound is below the final threshold.
+
+use super::best::Best;
+use super::first_pass::FirstPass;
+use super::setup::Setup;
+use super::stages::EarlyThreshold;
+use super::{Match, Outcome, QueryKind, ScanSink, Stage, thread_count};
+use crate::search::index::MotionFeatures;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Candidates per block of the first pass, at most.
+const FIRST_PASS_BLOCK: usize = 2048;
+
+/// The candidates' per-curve bounds after the first pass, and the outcomes of the candidates
+/// decided during it (the blocks' leaders), by slot in the candidate list.
+struct FirstPassBounds {
+    /// [slot][curve].
+    bounds: Vec<f64>,
+    early: Vec<(usize, Outcome)>,
+}
+
+/// Runs the ordered scan; returns whether it was cancelled.
+pub(super) fn ordered_scan(
+    setup: &Setup<'_>,
+    candidates: &[usize],
+    best: &Best,
+    outcomes: &mut [Outcome],
+    cancel: &AtomicBool,
+    sink: &dyn ScanSink,
+) -> bool {
+    let pass = setup.stages.reads_table().then(|| setup.index.first_pass());
+    // Candidates whose first-pass bound reaches a known upper bound of the answer need no
+    // more of it, and no place in the order.
+    if let (Some(pass), EarlyThreshold::Sampled, QueryKind::Nearest(neighbours)) =
+        (pass, setup.stages.early, setup.options.kind)
+    {
+        best.tighten_to(setup.sampled_upper(pass, candidates, neighbours));
+    }
+    let first = first_pass(setup, pass, candidates, best, cancel);
+    let curves = setup.index.curve_names.len();
+    let totals: Vec<f64> = first
+        .bounds
+        .chunks(curves.max(1))
+        .map(|b| setup.weighted(b))
+        .collect();
+    let order = visit_order(setup, &totals, &first.early, best.threshold());
+    for (slot, &c) in candidates.iter().enumerate() {
+        if let Some(o) = outcomes.get_mut(c) {
+            *o = Outcome {
+                stage: Stage::PrunedByOrder,
+                lower_bound: totals[slot],
+                distance: None,
+            };
+        }
+    }
+    for &(slot, outcome) in &first.early {
+        if let Some(o) = candidates.get(slot).and_then(|&c| outcomes.get_mut(c)) {
+            *o = outcome;
+        }
+    }
+    start_from_diagonals(setup, candidates, &order, best);
+    let visits = Visits {
+        setup,
+        candidates,
+        bounds: &first.bounds,
+        totals: &totals,
+        order: &order,
+        best,
+        cancel,
+        sink,
+        cursor: AtomicUsize::new(0),
+        stop: AtomicBool::new(false),
+        visited: AtomicUsize::new(0),
+    };
+    let decided = visits.run();
+    let was_cancelled = cancel.load(Ordering::Relaxed)
+        && !visits.stop.load(Ordering::Relaxed)
+        && visits.cursor.load(Ordering::Relaxed) < order.len();
+    for (c, outcome) in decided {
+        if let Some(o) = outcomes.get_mut(c) {
+            *o = outcome;
+        }
+    }
+    if was_cancelled {
+        for o in outcomes.iter_mut() {
+            if o.stage == Stage::PrunedByOrder {
+                o.stage = Stage::Cancelled;
+            }
+        }
+    }
+    sink.progress(candidates.len(), candidates.len());
+    was_cancelled
+}
+
+/// The first pass: per-curve ordering bounds for every candidate, in parallel, a block of
+/// candidates at a time, each stopping once it prunes against the threshold of the moment.
+/// With [`EarlyThreshold::BlockLeaders`] the most promising candidate of each block is
+/// decided at once: its distance lowers the threshold the later blocks stop at.
+fn first_pass(
+    setup: &Setup<'_>,
+    pass: Option<&FirstPass>,
+    candidates: &[usize],
+    best: &Best,
+    cancel: &AtomicBool,
+) -> FirstPassBounds {
+    let curves = setup.index.curve_names.len();
+    let threads = thread_count(setup.options.threads);
+    // Blocks small enough that every thread has several in a small library.
+    let block = candidates
+        .len()
+        .div_ceil(4 * threads)
+        .clamp(16, FIRST_PASS_BLOCK);
+    let mut bounds = vec![0.0; candidates.len() * curves];
+    let early: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
+    {
+        let blocks = Mutex::new(bounds.chunks_mut((block * curves).max(1)).enumerate());
+        std::thread::scope(|s| {
+            for _ in 0..threads {
+                s.spawn(|| {
+                    loop {
+                        let next = blocks.lock().ok().and_then(|mut b| b.next());
+                        let Some((b, out)) = next else { break };
+                        let first_slot = b * block;
+                        let leader = block_bounds(setup, pass, candidates, first_slot, out, best);
+                        let Some((total, slot)) = leader else {
+                            continue;
+                        };
+                        let outcome = decide_leader(
+                            setup,
+                            candidates,
+                            (slot, total),
+                            out.get((slot - first_slot) * curves..).unwrap_or(&[]),
+                            best,
+                            cancel,
+                        );
+                        if let (Some(outcome), Ok(mut e)) = (outcome, early.lock()) {
+                            e.push((slot, outcome));
+                        }
+                    }
+                });
+            }
+        });
+    }
+    FirstPassBounds {
+        bounds,
+        early: early.into_inner().unwrap_or_default(),
+    }
+}
+
+/// The bounds of one block, whose first candidate is at `first_slot`, into `out`. Returns the
+/// block's most promising candidate (its weighted bound and slot) when the stages decide
+/// block leaders.
+fn block_bounds(
+    setup: &Setup<'_>,
+    pass: Option<&FirstPass>,
+    candidates: &[usize],
+    first_slot: usize,
+    out: &mut [f64],
+    best: &Best,
+) -> Option<(f64, usize)> {
+    let curves = setup.index.curve_names.len();
+    let leaders = setup.stages.early == EarlyThreshold::BlockLeaders && pass.is_some();
+    let stop = best.threshold();
+    let mut most: Option<(f64, usize)> = None;
+    for (i, out) in out.chunks_mut(curves.max(1)).enumerate() {
+        let slot = first_slot + i;
+        let Some(&c) = candidates.get(slot) else {
+            break;
+        };
+        match pass {
+            Some(pass) => setup.first_pass_bounds(pass, c, out, stop),
+            None => {
+                if let Some(f) = setup.index.motions.get(c) {
+                    setup.feature_bounds(f, out);
+                }
+            }
+        }
+        if leaders {
+            let total = setup.weighted(out);
+            if most.is_none_or(|(t, _)| total < t) {
+                most = Some((total, slot));
+            }
+        }
+    }
+    most
+}
+
+/// Decides a block's leader at `slot` with first-pass bounds `own` (its curves first) and
+/// weighted total `total`, unless it prunes or the scan is cancelled.
+fn decide_leader(
+    setup: &Setup<'_>,
+    candidates: &[usize],
+    (slot, total): (usize, f64),
+    own: &[f64],
+    best: &Best,
+    cancel: &AtomicBool,
+) -> Option<Outcome> {
+    let curves = setup.index.curve_names.len();
+    let threshold = best.threshold();
+    let &c = candidates.get(slot)?;
+    if setup.prunes(total, threshold) || cancel.load(Ordering::Relaxed) {
+        return None;
+    }
+    let candidate = setup.index.motions.get(c)?;
+    // The full second-stage bound, as a visit would have found it: the reported bound does
+    // not depend on which way the candidate came.
+    let mut own = own.get(..curves).unwrap_or(&[]).to_vec();
+    setup.tighten(c, candidate, &mut own, f64::INFINITY);
+    let lower = setup.weighted(&own).max(total);
+    Some(decide(setup, best, c, candidate, lower, threshold))
+}
+
+/// The slots to visit, by increasing weighted bound (`totals`), ties in library order: all
+/// but those that prune against `stop_at` and those decided in the first pass.
+fn visit_order(
+    setup: &Setup<'_>,
+    totals: &[f64],
+    early: &[(usize, Outcome)],
+    stop_at: f64,
+) -> Vec<usize> {
+    let mut done_early = vec![false; totals.len()];
+    for &(slot, _) in early {
+        if let Some(d) = done_early.get_mut(slot) {
+            *d = true;
+        }
+    }
+    // Sorting (bound, slot) pairs keeps the keys beside the slots (no lookups while sorting).
+    let mut keyed: Vec<(f64, usize)> = totals
+        .iter()
+        .copied()
+        .zip(0..)
+        .filter(|&(total, slot)| {
+            !setup.prunes(total, stop_at) && !done_early.get(slot).copied().unwrap_or(false)
+        })
+        .collect();
+    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    keyed.into_iter().map(|(_, slot)| slot).collect()
+}
+
+/// An upper bound to start the visits from: the diagonal path lies in every band, so its cost
+/// bounds cDTW from above; the k-th smallest among the first candidates in order bounds the
+/// k-th best, so even the first cDTWs can abandon.
+fn start_from_diagonals(setup: &Setup<'_>, candidates: &[usize], order: &[usize], best: &Best) {
+    let QueryKind::Nearest(neighbours) = setup.options.kind else {
+        return;
+    };
+    let mut uppers: Vec<f64> = order
+        .iter()
+        .take(4 * neighbours)
+        .filter_map(|&slot| {
+            candidates
+                .get(slot)
+                .and_then(|&c| setup.index.motions.get(c))
+        })
+        .map(|candidate| setup.diagonal_cost(candidate))
+        .collect();
+    uppers.sort_by(f64::total_cmp);
+    if let Some(&upper) = uppers.get(neighbours - 1) {
+        best.tighten_to(upper);
+    }
+}
+
+/// The visits in order, on several threads sharing a cursor into the order.
+struct Visits<'s, 'a> {
+    setup: &'s Setup<'a>,
+    candidates: &'s [usize],
+    /// [slot][curve] first-pass bounds.
+    bounds: &'s [f64],
+    /// [slot] weighted first-pass bounds.
+    totals: &'s [f64],
+    order: &'s [usize],
+    best: &'s Best,
+    cancel: &'s AtomicBool,
+    sink: &'s dyn ScanSink,
+    cursor: AtomicUsize,
+    /// Set once the next bound in order prunes: so does every later one.
+    stop: AtomicBool,
+    visited: AtomicUsize,
+}
+
+impl Visits<'_, '_> {
+    /// Every visited candidate's outcome, by motion.
+    fn run(&self) -> Vec<(usize, Outcome)> {
+        let decided: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
+        let threads = thread_count(self.setup.options.threads).min(self.candidates.len());
+        std::thread::scope(|s| {
+            for _ in 0..threads {
+                s.spawn(|| {
+                    let local = self.worker();
+                    if let Ok(mut all) = decided.lock() {
+                        all.extend(local);
+                    }
+                });
+            }
+        });
+        decided.into_inner().unwrap_or_default()
+    }
+
+    /// One thread's visits, until the order is used up, a bound prunes or the scan is
+    /// cancelled.
+    fn worker(&self) -> Vec<(usize, Outcome)> {
+        let curves = self.setup.index.curve_names.len();
+        let mut local = Vec::new();
+        let mut own = vec![0.0; curves];
+        while !self.stop.load(Ordering::Relaxed) {
+            if self.cancel.load(Ordering::Relaxed) {
+                break;
+            }
+            let at = self.cursor.fetch_add(1, Ordering::Relaxed);
+            let Some(&slot) = self.order.get(at) else {
+                break;
+            };
+            let (Some(&c), Some(&total)) = (self.candidates.get(slot), self.totals.get(slot))
+            else {
+                break;
+            };
+            let Some(candidate) = self.setup.index.motions.get(c) else {
+                continue;
+            };
+            let threshold = self.best.threshold();
+            if self.setup.prunes(total, threshold) {
+                // Sorted order: every later candidate's bound is at least this one's.
+                self.stop.store(true, Ordering::Relaxed);
+                break;
+            }
+            if let Some(b) = self.bounds.get(slot * curves..slot * curves + curves) {
+                own.copy_from_slice(b);
+            }
+            let outcome = self.visit(c, candidate, total, &mut own, threshold);
+            let computed = outcome.stage != Stage::PrunedByBound;
+            local.push((c, outcome));
+            if computed {
+                let n = self.visited.fetch_add(1, Ordering::Relaxed) + 1;
+                if n.is_multiple_of(16) {
+                    self.sink.progress(n, self.candidates.len());
+                }
+            }
+        }
+        local
+    }
+
+    /// Candidate `c`'s visit: the visit bounds raise `own` (its first-pass bounds, weighted
+    /// total `total`), then an early-abandoning cDTW unless they prune against `threshold`.
+    fn visit(
+        &self,
+        c: usize,
+        candidate: &MotionFeatures,
+        total: f64,
+        own: &mut [f64],
+        threshold: f64,
+    ) -> Outcome {
+        let setup = self.setup;
+        let mut lower = total;
+        if !setup.stages.visit.is_empty() {
+            let passed = setup.tighten(c, candidate, own, threshold);
+            lower = setup.weighted(own);
+            if !passed {
+                return Outcome {
+                    stage: Stage::PrunedByBound,
+                    lower_bound: lower,
+                    distance: None,
+                };
+            }
+        }
+        decide(setup, self.best, c, candidate, lower, threshold)
+    }
+}
+
+/// Computes candidate `c`'s distance, abandoning past `threshold`, and offers it to `best`.
+fn decide(
+    setup: &Setup<'_>,
+    best: &Best,
+    c: usize,
+    candidate: &MotionFeatures,
+    lower: f64,
+    threshold: f64,
+) -> Outcome {
+    match setup.distance(candidate, threshold) {
+        Some(d) => {
+            best.offer(Match {
+                motion: c,
+                distance: d,
+                lower_bound: lower,
+            });
+            Outcome {
+                stage: Stage::Computed,
+                lower_bound: lower,
+                distance: Some(d),
+            }
+        }
+        None => Outcome {
+            stage: Stage::Abandoned,
+            lower_bound: lower,
+            distance: None,
+        },
+    }
+}

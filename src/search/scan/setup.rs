@@ -1,0 +1,296 @@
+//! One query's prepared state, shared by every scan strategy: its weights, band and threshold,
+//! the stages the ordered scan runs, and the bounds and distances computed against one
+//! candidate.
+
+use super::stages::{Stages, VisitBound};
+use super::{QueryKind, ScanOptions};
+use crate::curve::Envelope;
+use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_steps};
+use crate::search::dtw::{Tails, cdtw, cdtw_sum, dependent_cdtw};
+use crate::search::index::{MotionFeatures, SearchIndex};
+use crate::search::params::{BoundMode, CostMode};
+
+pub(super) struct Setup<'a> {
+    pub(super) index: &'a SearchIndex,
+    pub(super) query: &'a MotionFeatures,
+    pub(super) options: &'a ScanOptions,
+    /// One per curve.
+    pub(super) weights: Vec<f64>,
+    pub(super) band: usize,
+    /// SPEC §7: delta * m * (sum of the weights).
+    pub(super) range_threshold: f64,
+    pub(super) stages: Stages,
+    /// The query's time levels, one per curve, when the cascade runs with a time cost: for the
+    /// time-aware bound and for the column tails of early abandoning.
+    pub(super) time_levels: Option<Vec<TimeLevels>>,
+}
+
+impl<'a> Setup<'a> {
+    /// `weights` has one entry per curve (checked by the caller).
+    pub(super) fn new(
+        index: &'a SearchIndex,
+        query: &'a MotionFeatures,
+        options: &'a ScanOptions,
+        weights: Vec<f64>,
+    ) -> Self {
+        let band = index.params.band();
+        let time_levels = (options.bound == BoundMode::Cascade && options.cost.time_weight() > 0.0)
+            .then(|| {
+                query
+                    .curves
+                    .iter()
+                    .map(|c| TimeLevels::new(&c.values, band, options.cost))
+                    .collect()
+            });
+        Self {
+            index,
+            query,
+            options,
+            range_threshold: options.delta
+                * index.params.length as f64
+                * weights.iter().sum::<f64>(),
+            weights,
+            band,
+            stages: Stages::new(index, query, options),
+            time_levels,
+        }
+    }
+
+    /// Whether a lower bound `bound` rules a candidate out against `threshold`: a k-nearest
+    /// candidate must beat the k-th best, a range candidate may equal the range.
+    pub(super) fn prunes(&self, bound: f64, threshold: f64) -> bool {
+        match self.options.kind {
+            QueryKind::Nearest(_) => bound >= threshold,
+            QueryKind::Range => bound > threshold,
+        }
+    }
+
+    /// The weight of curve `curve`.
+    pub(super) fn weight(&self, curve: usize) -> f64 {
+        self.weights.get(curve).copied().unwrap_or(1.0)
+    }
+
+    /// The weighted sum of per-curve bounds.
+    pub(super) fn weighted(&self, bounds: &[f64]) -> f64 {
+        bounds.iter().zip(&self.weights).map(|(b, w)| b * w).sum()
+    }
+
+    /// Per-curve ordering bounds of one candidate from its features, for the orders that do
+    /// not read the first-pass table: LB_Keogh both ways (SPEC §4) or the exact LB_Keogh_Lowe
+    /// both ways (SPEC §7).
+    pub(super) fn feature_bounds(&self, candidate: &MotionFeatures, out: &mut [f64]) {
+        let cost = self.options.cost;
+        let m = self.index.params.length;
+        for (curve, slot) in out.iter_mut().enumerate() {
+            let (Some(q), Some(c)) = (self.query.curves.get(curve), candidate.curves.get(curve))
+            else {
+                continue;
+            };
+            *slot = match self.stages.order {
+                super::stages::OrderBound::Lowe => lb_keogh_lowe(&c.lowe, &q.lowe, m, cost)
+                    .max(lb_keogh_lowe(&q.lowe, &c.lowe, m, cost)),
+                _ => lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY).max(lb_keogh(
+                    &c.envelope,
+                    &q.values,
+                    cost,
+                    f64::INFINITY,
+                )),
+            };
+        }
+    }
+
+    /// The cascade's second stage for candidate `c_index` (SPEC §4): the visit bounds in their
+    /// order, each over the curves, raising `bounds` in place and stopping as soon as the
+    /// weighted total prunes against `threshold`. Returns false when it does.
+    pub(super) fn tighten(
+        &self,
+        c_index: usize,
+        candidate: &MotionFeatures,
+        bounds: &mut [f64],
+        threshold: f64,
+    ) -> bool {
+        let mut total = self.weighted(bounds);
+        // Curves go in decreasing order of their first bounds, which tend to rise most, and
+        // each bound stops as soon as it alone settles the total.
+        let mut curves: Vec<usize> = (0..bounds.len()).collect();
+        curves.sort_unstable_by(|&a, &b| bounds[b].total_cmp(&bounds[a]));
+        let mut scratch = Vec::new();
+        for stage in &self.stages.visit {
+            for &curve in &curves {
+                let (Some(c), Some(bound)) = (candidate.curves.get(curve), bounds.get_mut(curve))
+                else {
+                    continue;
+                };
+                let w = self.weight(curve);
+                if w == 0.0 || curve >= self.query.curves.len() {
+                    continue;
+                }
+                let enough = *bound + (threshold - total) / w;
+                let b = self.visit_bound(stage, c_index, curve, c, enough, &mut scratch);
+                if b > *bound {
+                    total += w * (b - *bound);
+                    *bound = b;
+                }
+                if self.prunes(total, threshold) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// One visit bound of curve `curve` of candidate `c_index`, whose features are `c`;
+    /// `enough` is where LB_Keogh may stop.
+    fn visit_bound(
+        &self,
+        stage: &VisitBound,
+        c_index: usize,
+        curve: usize,
+        c: &crate::search::index::CurveFeatures,
+        enough: f64,
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
+        let cost = self.options.cost;
+        let Some(q) = self.query.curves.get(curve) else {
+            return 0.0;
+        };
+        match stage {
+            VisitBound::OnQuerySteps(envelopes) => {
+                let n = self.index.params.length;
+                let at = (c_index * self.index.curve_names.len() + curve) * n;
+                match (
+                    self.index.first_pass().values.get(at..at + n),
+                    envelopes.get(curve),
+                ) {
+                    (Some(values), Some(envelope)) => lb_keogh_steps(values, envelope, cost),
+                    _ => lb_keogh(&q.envelope, &c.values, cost, enough),
+                }
+            }
+            VisitBound::OnQuery => lb_keogh(&q.envelope, &c.values, cost, enough),
+            VisitBound::TimeAware => match self.time_levels.as_ref().and_then(|l| l.get(curve)) {
+                Some(levels) => levels.bound(&c.values, cost, scratch),
+                None => 0.0,
+            },
+            VisitBound::OnCandidate => lb_keogh(&c.envelope, &q.values, cost, enough),
+        }
+    }
+
+    /// The cost of the diagonal warping path: an upper bound of the motion distance, since
+    /// the diagonal lies in every band (SPEC §3).
+    pub(super) fn diagonal_cost(&self, candidate: &MotionFeatures) -> f64 {
+        let cost = self.options.cost;
+        let mut total = 0.0;
+        for (curve, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
+            let w = self.weight(curve);
+            let sum: f64 = q
+                .values
+                .iter()
+                .zip(&c.values)
+                .map(|(x, y)| cost.value_cost(x - y))
+                .sum();
+            total += w * sum;
+        }
+        // Summation order differs from cDTW's: leave room for rounding.
+        total * (1.0 + 1e-9) + 1e-9
+    }
+
+    /// The motion distance (SPEC §3), or None when early abandoning shows it exceeds
+    /// `threshold`.
+    pub(super) fn distance(&self, candidate: &MotionFeatures, threshold: f64) -> Option<f64> {
+        let cost = self.options.cost;
+        if self.options.dependent {
+            let a: Vec<&[f64]> = self
+                .query
+                .curves
+                .iter()
+                .map(|c| c.values.as_slice())
+                .collect();
+            let b: Vec<&[f64]> = candidate
+                .curves
+                .iter()
+                .map(|c| c.values.as_slice())
+                .collect();
+            let d = dependent_cdtw(&a, &b, &self.weights, self.band, cost, threshold);
+            return d.is_finite().then_some(d);
+        }
+        if !threshold.is_finite() {
+            let mut total = 0.0;
+            for (curve, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
+                total +=
+                    self.weight(curve) * cdtw(&q.values, &c.values, self.band, cost, f64::INFINITY);
+            }
+            return Some(total);
+        }
+        let tails = self.tails(candidate);
+        let pairs: Vec<(&[f64], &[f64], f64, Tails<'_>)> = self
+            .query
+            .curves
+            .iter()
+            .zip(&candidate.curves)
+            .zip(&tails)
+            .enumerate()
+            .map(|(curve, ((q, c), (rows, cols)))| {
+                (
+                    q.values.as_slice(),
+                    c.values.as_slice(),
+                    self.weight(curve),
+                    Tails { rows, cols },
+                )
+            })
+            .collect();
+        cdtw_sum(&pairs, self.band, cost, threshold)
+    }
+
+    /// What the rest of each curve's warping path must still pay, for early abandoning in the
+    /// UCR Suite's way ([`Tails`]): rows of the query against the candidate's envelope, columns
+    /// of the candidate against the query's envelope, or with a time cost the levelled
+    /// time-aware terms, which count each column's share of the time cost too.
+    fn tails(&self, candidate: &MotionFeatures) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let cost = self.options.cost;
+        let mut scratch = Vec::new();
+        self.query
+            .curves
+            .iter()
+            .zip(&candidate.curves)
+            .enumerate()
+            .map(|(curve, (q, c))| {
+                let (mut rows, mut cols) = (Vec::new(), Vec::new());
+                suffix_terms(&q.values, &c.envelope, cost, &mut rows);
+                match self.time_levels.as_ref().and_then(|l| l.get(curve)) {
+                    Some(levels) => {
+                        levels.bound(&c.values, cost, &mut scratch);
+                        cols.clear();
+                        cols.resize(scratch.len() + 1, 0.0);
+                        for i in (0..scratch.len()).rev() {
+                            cols[i] = cols[i + 1] + scratch[i];
+                        }
+                    }
+                    None => suffix_terms(&c.values, &q.envelope, cost, &mut cols),
+                }
+                (rows, cols)
+            })
+            .collect()
+    }
+}
+
+/// Suffix sums of the LB_Keogh terms (SPEC §4) of `v` against `envelope`: out[i] = sum of
+/// terms i..m, out[m] = 0.
+fn suffix_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f64>) {
+    let m = v.len();
+    out.clear();
+    out.resize(m + 1, 0.0);
+    let mut acc = 0.0;
+    for i in (0..m).rev() {
+        let (hi, lo) = (envelope.upper[i], envelope.lower[i]);
+        let x = v[i];
+        let d = if x > hi {
+            x - hi
+        } else if x < lo {
+            lo - x
+        } else {
+            0.0
+        };
+        acc += cost.value_cost(d);
+        out[i] = acc;
+    }
+}

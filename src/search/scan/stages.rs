@@ -1,0 +1,163 @@
+//! Which bounds the ordered scan runs, in which order (SPEC §4, §7, §8): the bound that orders
+//! the candidates (the first pass), how a threshold is found before the visits, and the bounds
+//! a visit tightens with before cDTW (the cascade's second stage).
+
+use super::ScanOptions;
+use super::first_pass::{FirstPass, SEGMENT, SUMMARY};
+use crate::search::bounds::{EnvelopeSteps, SegmentMeans};
+use crate::search::index::{MotionFeatures, SearchIndex};
+use crate::search::params::BoundMode;
+
+/// The bound that gives every candidate its place in the order.
+pub(super) enum OrderBound {
+    /// LB_Kim from the first-pass table's end values.
+    TableKim,
+    /// The larger of LB_Kim and LB_Keogh over segment means both ways (SPEC §4,
+    /// [`crate::search::bounds::lb_segment_means`]), from the first-pass table: the summary
+    /// level first, the finer level only where it does not prune. Holds the query's means per
+    /// curve, over segments of [`SUMMARY`] and of [`SEGMENT`] samples.
+    TableSegments(Vec<[SegmentMeans; 2]>),
+    /// LB_Keogh with the envelope on either side, the larger (SPEC §4), from each candidate's
+    /// features.
+    Keogh,
+    /// The exact LB_Keogh_Lowe in both orientations, the larger (SPEC §7).
+    Lowe,
+}
+
+/// How the k nearest neighbours' threshold is found before the visits begin (beyond the
+/// diagonal-path bound every ordered scan takes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum EarlyThreshold {
+    /// None: the first pass runs against the range, or against infinity.
+    None,
+    /// From a sample of the first-pass bounds, before the pass.
+    Sampled,
+    /// Each block of the first pass computes its most promising candidate at once, so that
+    /// the later blocks' bounds stop early.
+    BlockLeaders,
+}
+
+/// A bound a visit raises the candidate's per-curve bounds with.
+pub(super) enum VisitBound {
+    /// LB_Keogh with the envelope on the query, from the first-pass table's copy of the
+    /// candidate's values in steps ([`crate::search::bounds::lb_keogh_steps`]): it is in
+    /// cache, and reads a quarter of the bytes. Holds the query's envelopes in the table's
+    /// steps, one per curve.
+    OnQuerySteps(Vec<EnvelopeSteps>),
+    /// LB_Keogh with the envelope on the query, from the candidate's f64 values (when the
+    /// table's steps cannot hold the values).
+    OnQuery,
+    /// The levelled time-aware bound (SPEC §4, [`crate::search::bounds::TimeLevels`]),
+    /// O(m log r), never below LB_Keogh on the query.
+    TimeAware,
+    /// LB_Keogh with the envelope on the candidate: its envelopes are read only for the
+    /// candidates that survive the others.
+    OnCandidate,
+}
+
+/// What the ordered scan runs for one query.
+pub(super) struct Stages {
+    pub(super) order: OrderBound,
+    pub(super) early: EarlyThreshold,
+    /// The bounds of a visit, in order, before cDTW; none outside the cascade.
+    pub(super) visit: Vec<VisitBound>,
+}
+
+impl Stages {
+    /// The stages of `options.bound` (for the modes of the ordered scan; the others run none).
+    pub(super) fn new(index: &SearchIndex, query: &MotionFeatures, options: &ScanOptions) -> Self {
+        let nearest = matches!(options.kind, super::QueryKind::Nearest(_));
+        match options.bound {
+            BoundMode::Cascade => {
+                // The table's steps are zero when its values do not fit (not finite): then
+                // only its LB_Kim ends bound anything.
+                let table = Some(index.first_pass()).filter(|pass| pass.step > 0.0);
+                let order = match table {
+                    Some(pass) => OrderBound::TableSegments(query_means(query, pass)),
+                    None => OrderBound::TableKim,
+                };
+                let mut visit = vec![match table {
+                    Some(pass) => VisitBound::OnQuerySteps(query_steps(query, pass)),
+                    None => VisitBound::OnQuery,
+                }];
+                // With a time cost the time-aware bound comes before LB_Keogh on the candidate:
+                // it settles most of the candidates LB_Keogh on the query leaves, and costs no
+                // read of the candidate's envelopes (see docs/results.md §5).
+                if options.cost.time_weight() > 0.0 && !options.dependent {
+                    visit.push(VisitBound::TimeAware);
+                }
+                visit.push(VisitBound::OnCandidate);
+                Self {
+                    order,
+                    early: if nearest {
+                        EarlyThreshold::BlockLeaders
+                    } else {
+                        EarlyThreshold::None
+                    },
+                    visit,
+                }
+            }
+            BoundMode::Kim => Self {
+                order: OrderBound::TableKim,
+                early: if nearest {
+                    EarlyThreshold::Sampled
+                } else {
+                    EarlyThreshold::None
+                },
+                visit: Vec::new(),
+            },
+            BoundMode::Lowe => Self::by_features(OrderBound::Lowe),
+            // Keogh; brute force and the paper's scan do not order.
+            BoundMode::Keogh | BoundMode::None | BoundMode::LowePaper => {
+                Self::by_features(OrderBound::Keogh)
+            }
+        }
+    }
+
+    fn by_features(order: OrderBound) -> Self {
+        Self {
+            order,
+            early: EarlyThreshold::None,
+            visit: Vec::new(),
+        }
+    }
+
+    /// Whether the first pass reads the first-pass table.
+    pub(super) fn reads_table(&self) -> bool {
+        matches!(
+            self.order,
+            OrderBound::TableKim | OrderBound::TableSegments(_)
+        )
+    }
+
+    /// The query's segment means, when the order reads them.
+    pub(super) fn segment_means(&self) -> Option<&[[SegmentMeans; 2]]> {
+        match &self.order {
+            OrderBound::TableSegments(means) => Some(means),
+            _ => None,
+        }
+    }
+}
+
+/// The query's means over segments of [`SUMMARY`] and of [`SEGMENT`] samples, per curve, in
+/// the table's steps.
+fn query_means(query: &MotionFeatures, pass: &FirstPass) -> Vec<[SegmentMeans; 2]> {
+    query
+        .curves
+        .iter()
+        .map(|c| {
+            [SUMMARY, SEGMENT].map(|width| {
+                SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
+            })
+        })
+        .collect()
+}
+
+/// The query's envelopes in the table's steps, per curve.
+fn query_steps(query: &MotionFeatures, pass: &FirstPass) -> Vec<EnvelopeSteps> {
+    query
+        .curves
+        .iter()
+        .map(|c| EnvelopeSteps::new(&c.envelope, pass.origin, pass.step))
+        .collect()
+}
