@@ -501,6 +501,24 @@ struct Lane<'a> {
     previous_bound: f64,
 }
 
+/// [`cdtw_sum`] for shapes [`lockstep`] does not take: the weighted sum of [`cdtw`]s.
+fn curve_by_curve<const C: u8>(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    abandon_above: f64,
+) -> Option<f64> {
+    let cost = match C {
+        1 => CostMode::Paper,
+        2 => CostMode::Squared,
+        _ => CostMode::Abs,
+    };
+    let mut total = 0.0;
+    for (a, b, w, _) in pairs {
+        total += w * cdtw(a, b, r, cost, f64::INFINITY);
+    }
+    (total <= abandon_above).then_some(total)
+}
+
 #[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
 fn lockstep<const C: u8>(
     pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
@@ -518,24 +536,7 @@ fn lockstep<const C: u8>(
             .iter()
             .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
     {
-        // Degenerate shapes: curve by curve.
-        let mut total = 0.0;
-        for (a, b, w, _) in pairs {
-            total += w * cdtw(
-                a,
-                b,
-                r,
-                if C == 1 {
-                    CostMode::Paper
-                } else if C == 2 {
-                    CostMode::Squared
-                } else {
-                    CostMode::Abs
-                },
-                f64::INFINITY,
-            );
-        }
-        return (total <= abandon_above).then_some(total);
+        return curve_by_curve::<C>(pairs, r, abandon_above);
     }
     // Partial bounds and the final sum round differently: never abandon on rounding alone.
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
@@ -594,3 +595,6 @@ fn lockstep<const C: u8>(
     }
     (total <= abandon_above).then_some(total)
 }
+
+#[cfg(test)]
+mod tests;
