@@ -400,3 +400,173 @@ pub fn lb_keogh_steps(values: &[u16], envelope: &EnvelopeSteps, cost: CostMode) 
         sum * envelope.step
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+    use crate::search::dtw::cdtw;
+    use crate::search::index::CurveFeatures;
+    use crate::search::params::IndexParams;
+
+    const COSTS: [CostMode; 3] = [CostMode::Paper, CostMode::Abs, CostMode::Squared];
+
+    fn walk(rng: &mut SplitMix64, m: usize, scale: f64) -> Vec<f64> {
+        let mut x = 0.0;
+        (0..m)
+            .map(|_| {
+                x += (rng.below(2001) as f64 / 1000.0 - 1.0) * scale;
+                x
+            })
+            .collect()
+    }
+
+    /// (query, candidate, band) triples of lengths 1..60 and bands 0..m/2.
+    fn cases(seed: u64) -> Vec<(Vec<f64>, Vec<f64>, usize)> {
+        let mut rng = SplitMix64::new(seed);
+        (0..60)
+            .map(|i| {
+                let m = 1 + i;
+                let r = rng.below(m / 2 + 1);
+                (walk(&mut rng, m, 4.0), walk(&mut rng, m, 4.0), r)
+            })
+            .collect()
+    }
+
+    /// Room for the different summation orders of a bound and cDTW.
+    fn below(bound: f64, of: f64) -> bool {
+        bound <= of + 1e-9 * of.abs().max(1.0)
+    }
+
+    #[test]
+    fn lb_kim_is_below_cdtw() {
+        for (q, c, r) in cases(11) {
+            for cost in COSTS {
+                let d = cdtw(&q, &c, r, cost, f64::INFINITY);
+                assert!(below(lb_kim(&q, &c, cost), d), "{cost:?} m={}", q.len());
+            }
+        }
+        assert_eq!(
+            lb_kim(&[1.0], &[4.0], CostMode::Abs),
+            3.0,
+            "one point counted once"
+        );
+        assert_eq!(lb_kim(&[], &[4.0], CostMode::Abs), 0.0);
+    }
+
+    #[test]
+    fn lb_keogh_both_ways_is_below_cdtw() {
+        let mut some_positive = false;
+        for (q, c, r) in cases(12) {
+            for cost in COSTS {
+                let d = cdtw(&q, &c, r, cost, f64::INFINITY);
+                let on_query = lb_keogh(&Envelope::new(&q, r), &c, cost, f64::INFINITY);
+                let on_candidate = lb_keogh(&Envelope::new(&c, r), &q, cost, f64::INFINITY);
+                assert!(
+                    below(on_query, d),
+                    "{cost:?} m={} r={r}: {on_query} > {d}",
+                    q.len()
+                );
+                assert!(below(on_candidate, d), "{cost:?}: {on_candidate} > {d}");
+                some_positive |= on_query > 0.0;
+            }
+        }
+        assert!(some_positive, "the bound is not trivially zero");
+    }
+
+    #[test]
+    fn lb_keogh_with_band_zero_is_the_pointwise_sum() {
+        for (q, c, _) in cases(13) {
+            for cost in COSTS {
+                let sum: f64 = q.iter().zip(&c).map(|(x, y)| cost.value_cost(x - y)).sum();
+                let b = lb_keogh(&Envelope::new(&q, 0), &c, cost, f64::INFINITY);
+                assert!((b - sum).abs() <= 1e-9 * sum.max(1.0), "{b} vs {sum}");
+            }
+        }
+    }
+
+    #[test]
+    fn lb_keogh_abandons_only_above_the_threshold() {
+        let mut rng = SplitMix64::new(14);
+        for _ in 0..20 {
+            let (q, c) = (walk(&mut rng, 300, 3.0), walk(&mut rng, 300, 3.0));
+            let envelope = Envelope::new(&q, 10);
+            let full = lb_keogh(&envelope, &c, CostMode::Abs, f64::INFINITY);
+            for threshold in [0.1 * full, 0.5 * full, full, 2.0 * full] {
+                let b = lb_keogh(&envelope, &c, CostMode::Abs, threshold);
+                if full > threshold {
+                    assert!(b > threshold && b <= full, "{b} for {threshold} of {full}");
+                } else {
+                    assert_eq!(b, full);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_time_aware_bounds_lie_between_lb_keogh_and_cdtw() {
+        for (q, c, r) in cases(15) {
+            for cost in COSTS {
+                let keogh = lb_keogh(&Envelope::new(&q, r), &c, cost, f64::INFINITY);
+                let exact = lb_time_aware(&q, &c, r, cost, f64::INFINITY);
+                let levelled = TimeLevels::new(&q, r, cost).bound(&c, cost, &mut Vec::new());
+                let d = cdtw(&q, &c, r, cost, f64::INFINITY);
+                assert!(
+                    below(keogh, levelled),
+                    "{cost:?}: keogh {keogh} > levels {levelled}"
+                );
+                assert!(
+                    below(levelled, exact),
+                    "{cost:?}: levels {levelled} > exact {exact}"
+                );
+                assert!(below(exact, d), "{cost:?}: time-aware {exact} > cDTW {d}");
+                if cost.time_weight() == 0.0 {
+                    assert!((exact - keogh).abs() <= 1e-9 * keogh.max(1.0));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_exact_lb_keogh_lowe_is_below_lb_keogh() {
+        let mut rng = SplitMix64::new(16);
+        for m in [8, 32, 100] {
+            for (sigma_envelope, sigma_curve) in [(0.5, 1.0), (5.0, 10.0)] {
+                let params = IndexParams {
+                    length: m,
+                    sigma_envelope,
+                    sigma_curve,
+                    ..IndexParams::default()
+                };
+                for _ in 0..10 {
+                    let q = CurveFeatures::new(walk(&mut rng, m, 6.0), &params);
+                    let c = CurveFeatures::new(walk(&mut rng, m, 6.0), &params);
+                    for cost in COSTS {
+                        let lowe = lb_keogh_lowe(&c.lowe, &q.lowe, m, cost);
+                        let keogh = lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY);
+                        assert!(lowe >= 0.0);
+                        assert!(below(lowe, keogh), "{cost:?} m={m}: {lowe} > {keogh}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_paper_lb_keogh_lowe_is_the_outlier_area() {
+        let params = IndexParams {
+            length: 16,
+            ..IndexParams::default()
+        };
+        let flat = CurveFeatures::new(vec![5.0; 16], &params);
+        assert_eq!(lb_keogh_lowe_paper(&flat.lowe, &flat.lowe), 0.0);
+        // 100 degrees above the envelope over 15 frames.
+        let above = CurveFeatures::new(vec![105.0; 16], &params);
+        let area = lb_keogh_lowe_paper(&above.lowe, &flat.lowe);
+        assert!((area - 1500.0).abs() < 1e-9, "{area}");
+        assert_eq!(
+            lb_keogh_lowe(&above.lowe, &flat.lowe, 16, CostMode::Abs),
+            area
+        );
+    }
+}
