@@ -161,3 +161,89 @@ fn query_steps(query: &MotionFeatures, pass: &FirstPass) -> Vec<EnvelopeSteps> {
         .map(|c| EnvelopeSteps::new(&c.envelope, pass.origin, pass.step))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::index::CurveFeatures;
+    use crate::search::params::{CostMode, IndexParams};
+    use crate::search::scan::QueryKind;
+
+    fn index(last: f64) -> (SearchIndex, MotionFeatures) {
+        let params = IndexParams {
+            length: 8,
+            ..IndexParams::default()
+        };
+        let curve = |values: Vec<f64>| MotionFeatures {
+            curves: vec![CurveFeatures::new(values, &params)],
+        };
+        let mut values: Vec<f64> = (0..8).map(f64::from).collect();
+        let query = curve(values.clone());
+        values[7] = last;
+        let index = SearchIndex::from_motions(params, vec!["a".into()], vec![curve(values)]);
+        (index, query)
+    }
+
+    /// The visit bounds by name.
+    fn visits(stages: &Stages) -> Vec<&'static str> {
+        stages
+            .visit
+            .iter()
+            .map(|v| match v {
+                VisitBound::OnQuerySteps(_) => "on query (steps)",
+                VisitBound::OnQuery => "on query",
+                VisitBound::TimeAware => "time-aware",
+                VisitBound::OnCandidate => "on candidate",
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_cascade_runs_the_time_aware_bound_only_with_a_time_cost_and_independent_curves() {
+        let (index, query) = index(7.0);
+        let mut options = ScanOptions::default();
+        let stages = Stages::new(&index, &query, &options);
+        assert!(matches!(stages.order, OrderBound::TableSegments(_)));
+        assert_eq!(stages.early, EarlyThreshold::BlockLeaders);
+        assert_eq!(
+            visits(&stages),
+            ["on query (steps)", "time-aware", "on candidate"]
+        );
+        options.cost = CostMode::Abs;
+        let stages = Stages::new(&index, &query, &options);
+        assert_eq!(visits(&stages), ["on query (steps)", "on candidate"]);
+        options.cost = CostMode::Paper;
+        options.dependent = true;
+        options.kind = QueryKind::Range;
+        let stages = Stages::new(&index, &query, &options);
+        assert_eq!(visits(&stages), ["on query (steps)", "on candidate"]);
+        assert_eq!(stages.early, EarlyThreshold::None);
+    }
+
+    #[test]
+    fn values_outside_the_tables_steps_fall_back_to_lb_kim_and_f64_lb_keogh() {
+        let (index, query) = index(f64::INFINITY);
+        let stages = Stages::new(&index, &query, &ScanOptions::default());
+        assert!(matches!(stages.order, OrderBound::TableKim));
+        assert_eq!(visits(&stages), ["on query", "time-aware", "on candidate"]);
+    }
+
+    #[test]
+    fn the_other_exact_modes_order_without_a_second_stage() {
+        let (index, query) = index(7.0);
+        for (bound, table, early) in [
+            (BoundMode::Kim, true, EarlyThreshold::Sampled),
+            (BoundMode::Keogh, false, EarlyThreshold::None),
+            (BoundMode::Lowe, false, EarlyThreshold::None),
+        ] {
+            let options = ScanOptions {
+                bound,
+                ..ScanOptions::default()
+            };
+            let stages = Stages::new(&index, &query, &options);
+            assert_eq!(stages.reads_table(), table, "{bound:?}");
+            assert_eq!(stages.early, early, "{bound:?}");
+            assert!(stages.visit.is_empty(), "{bound:?}");
+        }
+    }
+}
