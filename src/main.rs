@@ -1,7 +1,6 @@
 //! The `mocurve` binary: parses the command line (`mocurve::cli`), opens the explorer or runs a
 //! command, and prints an error's chain of causes once. Exit codes: see `mocurve::cli`.
 
-use anyhow::Context as _;
 use clap::Parser;
 use mocurve::cli::{Cli, CliError, Command, EXIT_USAGE, GuiArgs};
 use std::process::ExitCode;
@@ -46,6 +45,7 @@ fn argument_error(error: &clap::Error) -> ExitCode {
 
 #[cfg(feature = "gui")]
 fn gui(args: &GuiArgs) -> anyhow::Result<u8> {
+    use anyhow::Context as _;
     mocurve::app::run(args.open.clone(), args.cache.dir()).context("the explorer failed")?;
     Ok(mocurve::cli::EXIT_OK)
 }

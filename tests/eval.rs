@@ -343,3 +343,65 @@ fn exported_curves_are_the_scanned_curves_and_knn_matches_brute_force() {
         assert!((da - db).abs() <= 1e-9 * db.max(1.0), "{a} vs {b}");
     }
 }
+
+#[test]
+fn export_curves_writes_both_spec9_sets_and_knn_reports_pruning() {
+    let out = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    let library = mocurve::library::demo::library();
+    let clips: Vec<_> = library.clips.iter().map(|c| c.curves.clone()).collect();
+    for (set, length) in [("clip", 64), ("spec9", 256)] {
+        let npy = out.path().join(format!("{set}.npy"));
+        let (code, _, stderr) = common::mocurve(&[
+            "export-curves",
+            demo.to_str().unwrap(),
+            "--set",
+            set,
+            "--length",
+            &length.to_string(),
+            "--motions",
+            "50",
+            "--out",
+            npy.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let written = mocurve::cli::curves_io::read_npy(&npy).unwrap();
+        let kind = match set {
+            "clip" => mocurve::eval::dataset::SetKind::Clip,
+            _ => mocurve::eval::dataset::SetKind::Spec9,
+        };
+        let built = mocurve::eval::dataset::build(kind, &clips, 50, length, 1);
+        assert_eq!(written.motions(), 50);
+        for (i, motion) in built.iter().enumerate() {
+            assert_eq!(
+                written.motion(i).unwrap(),
+                motion.curves,
+                "{set} motion {i}"
+            );
+        }
+        if set == "clip" {
+            // The clip set starts with every clip as it is, then pairs of two clips.
+            for (i, clip) in library.clips.iter().enumerate() {
+                assert_eq!(built[i].clips, vec![i]);
+                assert!(written.files[i].ends_with(&clip.file_name()));
+            }
+            assert!(built[35..].iter().all(|m| m.clips.len() == 2));
+            assert!(built[35..].iter().all(|m| m.clips[0] != m.clips[1]));
+        } else {
+            assert!(
+                built.iter().all(|m| m.clips.len() >= 2),
+                "256 > every demo clip"
+            );
+        }
+        let (code, stdout, stderr) =
+            common::mocurve(&["knn", npy.to_str().unwrap(), "--queries", "5"]);
+        assert_eq!(code, 0, "{stderr}");
+        let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        for answer in report["answers"].as_array().unwrap() {
+            let counted = answer["pruned_by_bound"].as_u64().unwrap()
+                + answer["abandoned"].as_u64().unwrap()
+                + answer["full_dtw"].as_u64().unwrap();
+            assert_eq!(counted, 49, "every other motion accounted for: {answer}");
+        }
+    }
+}

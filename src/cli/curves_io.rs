@@ -4,6 +4,7 @@
 
 use super::{CliError, EXIT_OK, LoadArgs, load_clips, print_files, print_json};
 use crate::curve::BoneAngleCurves;
+use crate::eval::dataset::{SetKind, build};
 use crate::library::LoadOptions;
 use crate::search::{
     BoundMode, CostMode, IndexParams, NoSink, QueryKind, ScanOptions, SearchIndex, scan,
@@ -29,6 +30,16 @@ pub struct ExportCommand {
     /// Add the heading curves.
     #[arg(long)]
     pub heading: bool,
+    /// Write a set of SPEC §9 instead of the clips: `clip` (every clip, then pairs of clips)
+    /// or `spec9` (each motion at least --length original frames), as the benchmarks use.
+    #[arg(long, value_enum)]
+    pub set: Option<SetKind>,
+    /// Motions of the set (with --set).
+    #[arg(long, default_value_t = 270, requires = "set")]
+    pub motions: usize,
+    /// Seed of the set (with --set).
+    #[arg(long, default_value_t = 1, requires = "set")]
+    pub seed: u64,
     #[command(flatten)]
     pub load: LoadArgs,
 }
@@ -36,7 +47,14 @@ pub struct ExportCommand {
 impl ExportCommand {
     pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
         let options = self.load.options()?;
-        let set = CurveSet::from_folder(&self.dir, self.length, self.heading, &options)?;
+        let clips = CurveSet::from_folder(&self.dir, self.length, self.heading, &options)?;
+        let set = match self.set {
+            None => clips,
+            Some(kind) => {
+                let curves = CurveSet::from_folder_unresampled(&self.dir, self.heading, &options)?;
+                clips.as_set(kind, &curves, self.motions, self.seed)
+            }
+        };
         print_files(out, &write(&set, &self.out)?)
     }
 }
@@ -126,6 +144,51 @@ impl CurveSet {
             }
         }
         Ok(set)
+    }
+
+    /// The clips of `dir` at their own lengths (for building sets).
+    fn from_folder_unresampled(
+        dir: &Path,
+        heading: bool,
+        options: &LoadOptions,
+    ) -> Result<Vec<BoneAngleCurves>, CliError> {
+        let library = load_clips(dir, options)?;
+        Ok(library
+            .clips
+            .iter()
+            .map(|c| {
+                if heading {
+                    c.with_heading()
+                } else {
+                    c.curves.clone()
+                }
+            })
+            .collect())
+    }
+
+    /// The set `kind` of SPEC §9 built from `clips` (this set's files name them), at this
+    /// set's length; each motion is named after the clips it joins.
+    fn as_set(&self, kind: SetKind, clips: &[BoneAngleCurves], count: usize, seed: u64) -> Self {
+        let motions = build(kind, clips, count, self.length, seed);
+        let mut set = Self {
+            files: Vec::with_capacity(motions.len()),
+            names: self.names.clone(),
+            length: self.length,
+            values: Vec::with_capacity(motions.len() * self.names.len() * self.length),
+        };
+        for (i, motion) in motions.iter().enumerate() {
+            let parts: Vec<&str> = motion
+                .clips
+                .iter()
+                .map(|&c| self.files.get(c).map_or("?", String::as_str))
+                .collect();
+            set.files
+                .push(format!("{}_{i:04}_{}", kind.name(), parts.join("+")));
+            for k in 0..motion.curves.curve_count() {
+                set.values.extend_from_slice(motion.curves.curve(k));
+            }
+        }
+        set
     }
 
     pub fn motions(&self) -> usize {
@@ -287,6 +350,12 @@ pub struct KnnAnswer {
     pub nearest: usize,
     pub distance: f64,
     pub seconds: f64,
+    /// Candidates a bound ruled out before any cDTW (in the first pass or at a visit).
+    pub pruned_by_bound: usize,
+    /// Candidates whose cDTW was abandoned early.
+    pub abandoned: usize,
+    /// Candidates whose cDTW ran to the end.
+    pub full_dtw: usize,
 }
 
 /// The timing of `knn`.
@@ -342,6 +411,9 @@ pub fn knn(
                 nearest: best.motion,
                 distance: best.distance,
                 seconds,
+                pruned_by_bound: r.stats.pruned_by_order + r.stats.pruned_by_bound,
+                abandoned: r.stats.abandoned,
+                full_dtw: r.stats.full_dtw,
             });
         }
     }

@@ -189,6 +189,16 @@ impl ValueEnum for BoundMode {
     }
 }
 
+impl ValueEnum for crate::eval::dataset::SetKind {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Self::Clip, Self::Spec9]
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.name()))
+    }
+}
+
 /// Loads the clips of `dir`, reporting the files skipped on stderr; an error when none loaded.
 pub fn load_clips(dir: &Path, options: &LoadOptions) -> Result<Library, CliError> {
     if !dir.exists() {
