@@ -9,6 +9,7 @@ pub mod curves_io;
 mod error;
 pub mod evaluate;
 pub mod experiment;
+pub mod find;
 pub mod inspect;
 pub mod query;
 pub mod scale;
@@ -67,6 +68,9 @@ pub enum Command {
     Inspect(inspect::InspectCommand),
     /// Find the motions of a library nearest to a query clip (exact unless --bound lowe-paper).
     Query(query::QueryCommand),
+    /// Find where, inside the takes of a library, something like the query happens: every
+    /// window of every take, k nearest places or all within a range, exact.
+    Find(find::FindCommand),
 }
 
 impl Command {
@@ -83,6 +87,7 @@ impl Command {
             Command::Scale(c) => c.run(out),
             Command::Inspect(c) => c.run(out),
             Command::Query(c) => c.run(out),
+            Command::Find(c) => c.run(out),
         }
     }
 }

@@ -1,4 +1,5 @@
-//! The search engine (SPEC §3–8): cDTW, lower bounds, the per-motion index and the scan.
+//! The search engine (SPEC §3–8): cDTW, lower bounds, the per-motion index and the scan of
+//! whole motions; the subsequence search over every window of long takes.
 //! It knows nothing of any user interface.
 
 pub mod bounds;
@@ -6,6 +7,7 @@ pub mod dtw;
 pub mod index;
 pub mod params;
 pub mod scan;
+pub mod subseq;
 
 pub use index::{MotionFeatures, SearchIndex};
 pub use params::{BoundMode, CostMode, IndexParams, SearchError};
