@@ -7,8 +7,11 @@
 //!    soon as it passes the threshold.
 //! 3. LB_Keogh of the query against the take's envelope (one term per row; the take's
 //!    envelope, computed once per query, contains every window's own).
-//! 4. cDTW of every curve in lockstep, abandoned on the sum of what the curves have paid plus
-//!    the suffix sums of 2 and 3 still to come ([`crate::search::dtw::cdtw_sum`]).
+//! 4. cDTW curve after curve, each abandoned once what it has paid, plus the curves done, plus
+//!    the bounds of 2 and 3 of the curves still to do, passes the threshold.
+//!
+//! Before the scan, the windows with the smallest LB_Kim get their exact distance, so that the
+//! threshold is low from the first block on.
 //!
 //! A window is dropped only when a lower bound, or the cDTW's partial bound, exceeds the
 //! threshold (strictly), so every window whose distance can be an answer gets its exact
@@ -19,7 +22,7 @@ use super::{
     take_envelopes,
 };
 use crate::curve::Envelope;
-use crate::search::dtw::{Tails, cdtw_sum};
+use crate::search::dtw::cdtw;
 use crate::search::params::{CostMode, SearchError};
 use crate::search::scan::{NoSink, ScanSink};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -40,7 +43,8 @@ pub fn find(
 ) -> Result<FindResult, SearchError> {
     let started = Instant::now();
     let prepared = Prepared::new(query, takes, options)?;
-    let search = Search::new(&prepared);
+    let mut search = Search::new(&prepared);
+    search.seed();
     let threads = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         t => t,
@@ -83,13 +87,15 @@ struct Search<'a> {
     next: AtomicUsize,
     done: AtomicU64,
     threshold: Threshold,
+    /// The windows [`Search::seed`] computed, sorted: the scan does not compute them again.
+    seeded: Vec<(usize, usize)>,
 }
 
-/// One worker's buffers for the cDTW's tails.
+/// One worker's buffers.
 #[derive(Default)]
 struct Scratch {
-    rows: Vec<Vec<f64>>,
-    cols: Vec<Vec<f64>>,
+    /// A lower bound of each curve's cDTW for the window at hand.
+    bounds: Vec<f64>,
 }
 
 impl<'a> Search<'a> {
@@ -117,6 +123,55 @@ impl<'a> Search<'a> {
             next: AtomicUsize::new(0),
             done: AtomicU64::new(0),
             threshold: Threshold::new(prepared),
+            seeded: Vec::new(),
+        }
+    }
+
+    /// A first threshold before the scan: the exact distances of the windows with the smallest
+    /// LB_Kim (a few per answer wanted), so that the scan prunes from its first block on.
+    fn seed(&mut self) {
+        let p = self.prepared;
+        let Some(needed) = self.threshold.needed else {
+            return;
+        };
+        let n = p.n;
+        let cost = p.options.cost;
+        let mut kims: Vec<(f64, usize, usize)> = Vec::with_capacity(p.window_count());
+        for (t, take) in p.takes.iter().enumerate() {
+            for start in 0..take.windows(n) {
+                if p.is_occurrence(t, start) {
+                    continue;
+                }
+                let kim: f64 = p
+                    .query
+                    .iter()
+                    .zip(&take.curves)
+                    .map(|(q, c)| {
+                        cost.value_cost(q[0] - c[start])
+                            + cost.value_cost(q[n - 1] - c[start + n - 1])
+                    })
+                    .sum();
+                kims.push((kim, t, start));
+            }
+        }
+        let seeds = (8 * needed).min(kims.len());
+        if seeds == 0 {
+            return;
+        }
+        kims.select_nth_unstable_by(seeds - 1, |a, b| a.0.total_cmp(&b.0));
+        let everything = vec![0.0; p.query.len()];
+        self.seeded = kims[..seeds].iter().map(|&(_, t, s)| (t, s)).collect();
+        self.seeded.sort_unstable();
+        for &(kim, take, start) in &kims[..seeds] {
+            if let Some(distance) = self.curve_by_curve(take, start, f64::INFINITY, &everything) {
+                let found = WindowMatch {
+                    take,
+                    start,
+                    distance,
+                    lower_bound: kim,
+                };
+                self.threshold.record(p, found);
+            }
         }
     }
 
@@ -149,6 +204,10 @@ impl<'a> Search<'a> {
             stats.excluded += 1;
             return;
         }
+        if self.seeded.binary_search(&(take, start)).is_ok() {
+            stats.full_dtw += 1;
+            return;
+        }
         let cost = p.options.cost;
         let curves = &p.takes[take].curves;
         let n = p.n;
@@ -163,25 +222,33 @@ impl<'a> Search<'a> {
             stats.pruned_by_bound += 1;
             return;
         }
-        let mut columns = 0.0;
-        for (env, c) in self.query_envelopes.iter().zip(curves) {
-            columns += outside(&c[start..start + n], &env.upper, &env.lower, cost);
-            if columns > limit {
-                stats.pruned_by_bound += 1;
-                return;
-            }
-        }
-        let mut rows = 0.0;
-        for (env, q) in self.take_envelopes[take].iter().zip(p.query) {
-            let (upper, lower) = (&env.upper[start..start + n], &env.lower[start..start + n]);
-            rows += outside(q, upper, lower, cost);
-            if rows > limit {
+        // Per curve, the larger of LB_Keogh both ways; their sum against the threshold.
+        scratch.bounds.clear();
+        let (mut columns, mut rows) = (0.0, 0.0);
+        let envelopes = self.query_envelopes.iter().zip(&self.take_envelopes[take]);
+        for ((q, c), (query_env, take_env)) in p.query.iter().zip(curves).zip(envelopes) {
+            let window = &c[start..start + n];
+            let column = outside(window, &query_env.upper, &query_env.lower, cost);
+            let (upper, lower) = (
+                &take_env.upper[start..start + n],
+                &take_env.lower[start..start + n],
+            );
+            let row = outside(q, upper, lower, cost);
+            columns += column;
+            rows += row;
+            scratch.bounds.push(column.max(row));
+            if columns > limit || rows > limit {
                 stats.pruned_by_bound += 1;
                 return;
             }
         }
         let lower_bound = kim.max(columns).max(rows);
-        match self.cdtw(take, start, threshold, scratch) {
+        let each: f64 = scratch.bounds.iter().sum();
+        if each > limit {
+            stats.pruned_by_bound += 1;
+            return;
+        }
+        match self.curve_by_curve(take, start, limit, &scratch.bounds) {
             Some(distance) => {
                 stats.full_dtw += 1;
                 let found = WindowMatch {
@@ -196,49 +263,30 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// The window's distance, or None once it is sure to exceed `threshold`.
-    fn cdtw(&self, take: usize, start: usize, threshold: f64, s: &mut Scratch) -> Option<f64> {
+    /// The window's distance, or None once it is sure to exceed `limit`: curve after curve,
+    /// each cDTW abandoned once it passes what is left of the limit after the curves done and
+    /// the lower bounds (`bounds`, one per curve) of the curves still to do. The curves are
+    /// summed in order from 0, as brute force sums them, so the distance is the same number.
+    fn curve_by_curve(&self, take: usize, start: usize, limit: f64, bounds: &[f64]) -> Option<f64> {
         let p = self.prepared;
         let n = p.n;
-        let k = p.query.len();
-        s.rows.resize_with(k, Vec::new);
-        s.cols.resize_with(k, Vec::new);
         let curves = &p.takes[take].curves;
-        let each = p
-            .query
-            .iter()
-            .zip(curves)
-            .zip(self.take_envelopes[take].iter().zip(&self.query_envelopes))
-            .zip(s.rows.iter_mut().zip(s.cols.iter_mut()));
-        for (((q, c), (take_env, query_env)), (rows, cols)) in each {
-            let (upper, lower) = (
-                &take_env.upper[start..start + n],
-                &take_env.lower[start..start + n],
-            );
-            suffix(q, upper, lower, p.options.cost, rows);
-            let window = &c[start..start + n];
-            suffix(
-                window,
-                &query_env.upper,
-                &query_env.lower,
-                p.options.cost,
-                cols,
-            );
+        let mut rest: f64 = bounds.iter().sum();
+        let mut distance = 0.0;
+        for ((q, c), bound) in p.query.iter().zip(curves).zip(bounds) {
+            rest = (rest - bound).max(0.0);
+            // The remaining bounds are a sum of non-negative terms: shave rounding off them.
+            let budget = limit - distance - rest * (1.0 - 1e-12);
+            let d = cdtw(q, &c[start..start + n], p.band, p.options.cost, budget);
+            if !d.is_finite() {
+                return None;
+            }
+            distance += d;
+            if distance > limit {
+                return None;
+            }
         }
-        let pairs: Vec<(&[f64], &[f64], f64, Tails<'_>)> = (0..k)
-            .map(|curve| {
-                (
-                    p.query[curve].as_slice(),
-                    &curves[curve][start..start + n],
-                    1.0,
-                    Tails {
-                        rows: &s.rows[curve],
-                        cols: &s.cols[curve],
-                    },
-                )
-            })
-            .collect();
-        cdtw_sum(&pairs, p.band, p.options.cost, threshold)
+        Some(distance)
     }
 }
 
@@ -261,17 +309,6 @@ fn outside(v: &[f64], upper: &[f64], lower: &[f64], cost: CostMode) -> f64 {
         .zip(upper.iter().zip(lower))
         .map(|(&x, (&hi, &lo))| term(x, hi, lo, cost))
         .sum()
-}
-
-/// Suffix sums of LB_Keogh's terms of `v` against the envelope: out[i] = terms i.., out[n] = 0.
-fn suffix(v: &[f64], upper: &[f64], lower: &[f64], cost: CostMode, out: &mut Vec<f64>) {
-    out.clear();
-    out.resize(v.len() + 1, 0.0);
-    let mut acc = 0.0;
-    for i in (0..v.len()).rev() {
-        acc += term(v[i], upper[i], lower[i], cost);
-        out[i] = acc;
-    }
 }
 
 /// [`find`] with no progress and no cancel: for tests and tools.
