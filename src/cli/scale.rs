@@ -3,6 +3,7 @@
 
 use super::{CliError, EXIT_OK, LoadArgs, print_json};
 use crate::eval::scale::{ScaleConfig, ScaleReport};
+use crate::eval::takes::TakesConfig;
 use crate::library::LoadOptions;
 use crate::search::{BoundMode, CostMode, IndexParams};
 use clap::Args;
@@ -36,6 +37,16 @@ pub struct ScaleCommand {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Benchmark the subsequence search instead: this many long takes of variants of DIR's
+    /// clips at 30 fps, exact 1-NN of --queries fresh variants over every window.
+    #[arg(long, value_name = "N")]
+    pub takes: Option<usize>,
+    /// Minutes of each take (with --takes).
+    #[arg(long, default_value_t = 60.0, requires = "takes")]
+    pub minutes: f64,
+    /// Seconds of each query (with --takes).
+    #[arg(long, default_value_t = 4.0, requires = "takes")]
+    pub query_secs: f64,
     #[command(flatten)]
     pub load: LoadArgs,
 }
@@ -43,6 +54,9 @@ pub struct ScaleCommand {
 impl ScaleCommand {
     pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
         let options = self.load.options()?;
+        if let Some(takes) = self.takes {
+            return self.run_takes(takes, &options, out);
+        }
         let config = ScaleConfig {
             count: self.count,
             queries: self.queries,
@@ -118,6 +132,88 @@ pub fn table(r: &ScaleReport) -> String {
         r.agreed, r.checked, r.brute_force_ms.median
     ));
     lines.join("\n")
+}
+
+impl ScaleCommand {
+    /// `scale --takes N`: the long-take benchmark of [`crate::eval::takes`].
+    fn run_takes(
+        &self,
+        takes: usize,
+        options: &LoadOptions,
+        out: &mut dyn Write,
+    ) -> Result<u8, CliError> {
+        if takes == 0 || !(self.minutes.is_finite() && self.minutes > 0.0) {
+            return Err(CliError::usage("--takes and --minutes must be positive"));
+        }
+        if !(self.query_secs.is_finite() && self.query_secs * 30.0 >= 2.0) {
+            return Err(CliError::usage("--query-secs must give at least 2 frames"));
+        }
+        let config = TakesConfig {
+            takes,
+            minutes: self.minutes,
+            queries: self.queries,
+            query_secs: self.query_secs,
+            check: self.check,
+            epsilon: self.epsilon,
+            cost: self.cost,
+            threads: self.threads,
+            seed: self.seed,
+            ..TakesConfig::default()
+        };
+        let (sources, _) = super::synth::sources(&self.dir, options)?;
+        eprintln!(
+            "mocurve: building {takes} takes of {} minutes",
+            self.minutes
+        );
+        let report = crate::eval::takes::run(&sources, &config)?;
+        if self.json {
+            print_json(out, &report)?;
+        } else {
+            let r = &report;
+            let text = format!(
+                "takes              {} x {:.0} min at 30 fps = {} frames x {} curves ({}), built in {:.0} ms\n\
+                 windows            {} of {} frames, band {}\n\
+                 memory after build {}\n\
+                 exact 1-NN ({} threads, {} queries): median {:.1} ms, p90 {:.1}, min {:.1}, max {:.1}\n\
+                 per query          {:.0} pruned by a bound, {:.0} abandoned, {:.0} full cDTWs\n\
+                 brute force        {} of {} answers agree; median {:.0} ms",
+                r.takes,
+                self.minutes,
+                r.frames,
+                r.curves,
+                mib(r.curve_bytes),
+                r.build_ms,
+                r.windows,
+                r.query_frames,
+                r.band,
+                r.memory_after_build.map_or("n/a".into(), |m| format!(
+                    "{} resident, {} peak",
+                    mib(m.resident),
+                    mib(m.peak)
+                )),
+                self.threads,
+                self.queries,
+                r.find_ms.median,
+                r.find_ms.p90,
+                r.find_ms.min,
+                r.find_ms.max,
+                r.mean_pruned_by_bound,
+                r.mean_abandoned,
+                r.mean_full_dtw,
+                r.agreed,
+                r.checked,
+                r.brute_force_ms.median,
+            );
+            writeln!(out, "{text}").map_err(CliError::stdout)?;
+        }
+        if report.agreed != report.checked {
+            return Err(CliError::usage(format!(
+                "only {} of {} answers agree with brute force",
+                report.agreed, report.checked
+            )));
+        }
+        Ok(EXIT_OK)
+    }
 }
 
 /// Loads the sources, runs the benchmark and prints it. Disagreeing answers are an error.

@@ -8,3 +8,4 @@ pub mod evaluate;
 pub mod experiment;
 pub mod report;
 pub mod scale;
+pub mod takes;
