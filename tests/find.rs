@@ -237,6 +237,21 @@ fn held_out_clips_find_places_of_their_own_action_in_long_takes() {
             .collect::<Vec<_>>()
     };
     assert_eq!(run("cascade"), run("none"));
+    // Through the feature index (the runs above wrote it): every take reused, the same places
+    // as with every file parsed afresh.
+    let places = |extra: &str| {
+        let mut args = vec!["find", "--library", lib, "--query", q, "-k", "3", "--json"];
+        if !extra.is_empty() {
+            args.push(extra);
+        }
+        let (code, stdout, stderr) = mocurve(&args);
+        assert_eq!(code, 0, "{stderr}");
+        serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
+    };
+    let (cached, fresh) = (places(""), places("--no-cache"));
+    assert_eq!(cached["stats"]["reused_from_index"], 5, "{}", cached["stats"]);
+    assert!(fresh["stats"]["reused_from_index"].is_null());
+    assert_eq!(cached["matches"], fresh["matches"]);
 }
 
 #[test]

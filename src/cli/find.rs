@@ -1,8 +1,11 @@
 //! `mocurve find`: where, in every take of a library, something like the query happens — the
 //! take, the frames and the distance of each place ([`crate::search::subseq`]).
 
-use super::{CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json, query::parse_frames};
-use crate::library::takes::{Segment, Timing, at_rate, read_segments, take_of};
+use super::{
+    CacheArgs, CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json, query::parse_frames,
+};
+use crate::library::cache::FeatureCache;
+use crate::library::takes::{Segment, Timing, at_rate, read_segments, take_of, take_of_entry};
 use crate::library::{Library, LoadFailure, LoadOptions, load_clip};
 use crate::search::subseq::{self, FindOptions, FindResult, Occurrence, Take};
 use crate::search::{CostMode, NoSink, QueryKind, params::band_radius};
@@ -62,6 +65,8 @@ pub struct FindCommand {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub cache: CacheArgs,
     /// A TOML or JSON file: canonical joint name -> the rig's joint name.
     #[arg(long, value_name = "FILE")]
     pub mapping: Option<PathBuf>,
@@ -133,6 +138,8 @@ pub struct FindStatsInfo {
     pub short_takes: Vec<String>,
     /// Rows of segments.csv files that could not be read (file:line: why).
     pub segment_errors: Vec<String>,
+    /// Takes read from the feature index without parsing (null without the index).
+    pub reused_from_index: Option<usize>,
 }
 
 /// The query's curves at the working rate, its file frames [start, end) and its timing.
@@ -146,6 +153,8 @@ struct Takes {
     failures: Vec<LoadFailure>,
     segments: HashMap<PathBuf, Vec<Segment>>,
     segment_errors: Vec<String>,
+    /// Takes taken from the feature index as they were (None: no index).
+    reused: Option<usize>,
 }
 
 impl FindCommand {
@@ -227,29 +236,49 @@ impl FindCommand {
                 self.library.display()
             )));
         }
-        let library = Library::load(&self.library, options, &|_| {});
-        if library.clips.is_empty() {
+        let (mut files, mut takes, mut timings) = (Vec::new(), Vec::new(), Vec::new());
+        let (failures, reused) = match self.cache.dir() {
+            Some(dir) => {
+                let opened = FeatureCache::new(dir).open(
+                    &self.library,
+                    options,
+                    crate::search::IndexParams::default(),
+                )?;
+                for entry in &opened.entries {
+                    let (take, timing) = take_of_entry(entry, self.fps);
+                    files.push(entry.path.clone());
+                    takes.push(take);
+                    timings.push(timing);
+                }
+                (opened.failures, Some(opened.report.reused))
+            }
+            None => {
+                let library = Library::load(&self.library, options, &|_| {});
+                for clip in &library.clips {
+                    let (take, timing) = take_of(clip, &clip.curves, self.fps);
+                    files.push(clip.motion.source.clone());
+                    takes.push(take);
+                    timings.push(timing);
+                }
+                (library.failures, None)
+            }
+        };
+        if takes.is_empty() {
             return Err(CliError::usage(format!(
                 "{}: no take loaded ({} files failed)",
                 self.library.display(),
-                library.failures.len()
+                failures.len()
             )));
         }
-        let (segments, segment_errors) = read_segments(&library);
-        let (mut files, mut takes, mut timings) = (Vec::new(), Vec::new(), Vec::new());
-        for clip in &library.clips {
-            let (take, timing) = take_of(clip, &clip.curves, self.fps);
-            files.push(clip.motion.source.clone());
-            takes.push(take);
-            timings.push(timing);
-        }
+        let (segments, segment_errors) = read_segments(files.iter().map(PathBuf::as_path));
         Ok(Takes {
             files,
             takes,
             timings,
-            failures: library.failures,
+            failures,
             segments,
             segment_errors,
+            reused,
         })
     }
 
@@ -355,6 +384,7 @@ impl FindCommand {
                 failed_files: library.failures.iter().map(|f| f.to_string()).collect(),
                 short_takes,
                 segment_errors: library.segment_errors.clone(),
+                reused_from_index: library.reused,
             },
         }
     }

@@ -2,7 +2,8 @@
 //! resampled from the file's own frame rate to a common working rate, so takes captured at 30,
 //! 60 and 120 fps mix, and the frame numbers of a window mapped back to the file's own.
 
-use super::{Clip, Library};
+use super::Clip;
+use super::cache::Entry;
 use crate::curve::BoneAngleCurves;
 use crate::curve::resample::resample_linear;
 use crate::search::subseq::Take;
@@ -64,14 +65,15 @@ pub fn parse_segments(path: &Path, text: &str) -> (HashMap<String, Vec<Segment>>
     (segments, errors)
 }
 
-/// The segments of every clip of a library, from the `segments.csv` of each clip's folder,
-/// keyed by the clip's path; and every bad row met.
-pub fn read_segments(library: &Library) -> (HashMap<PathBuf, Vec<Segment>>, Vec<String>) {
+/// The segments of every take, from the `segments.csv` of each take's folder, keyed by the
+/// take's path; and every bad row met.
+pub fn read_segments<'a>(
+    paths: impl IntoIterator<Item = &'a Path>,
+) -> (HashMap<PathBuf, Vec<Segment>>, Vec<String>) {
     let mut by_folder: HashMap<PathBuf, HashMap<String, Vec<Segment>>> = HashMap::new();
     let mut errors = Vec::new();
     let mut out = HashMap::new();
-    for clip in &library.clips {
-        let path = &clip.motion.source;
+    for path in paths {
         let folder = path.parent().unwrap_or(Path::new("")).to_path_buf();
         let segments = by_folder.entry(folder.clone()).or_insert_with(|| {
             let file = folder.join("segments.csv");
@@ -84,8 +86,9 @@ pub fn read_segments(library: &Library) -> (HashMap<PathBuf, Vec<Segment>>, Vec<
                 Err(_) => HashMap::new(),
             }
         });
-        if let Some(s) = segments.get(&clip.file_name()) {
-            out.insert(path.clone(), s.clone());
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string());
+        if let Some(s) = name.and_then(|n| segments.get(&n)) {
+            out.insert(path.to_path_buf(), s.clone());
         }
     }
     (out, errors)
@@ -146,6 +149,14 @@ pub fn at_rate(curves: &BoneAngleCurves, timing: &Timing) -> Vec<Vec<f64>> {
     (0..curves.curve_count())
         .map(|k| resample_linear(curves.curve(k), timing.working_frames))
         .collect()
+}
+
+/// A take of the feature index ([`super::cache`]) at `fps`, with its timing: searched
+/// without parsing its file.
+pub fn take_of_entry(entry: &Entry, fps: f64) -> (Take, Timing) {
+    let timing = Timing::new(entry.curves.len(), entry.frame_time_secs, fps);
+    let take = Take::new(at_rate(&entry.curves, &timing)).unwrap_or(Take { curves: Vec::new() });
+    (take, timing)
 }
 
 /// `curves` of a clip (one value per frame of the clip's rate, e.g. its bone angles, with or
