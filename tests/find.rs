@@ -203,6 +203,28 @@ fn held_out_clips_find_places_of_their_own_action_in_long_takes() {
         }
     }
     eprintln!("{hits} of 25 places share the query's action");
+    // evaluate-takes scores the same queries the same way.
+    let qdir = tempfile::tempdir().unwrap();
+    let mut labels = vec!["file,content".to_string()];
+    for query in &queries {
+        std::fs::copy(&query.motion.source, qdir.path().join(query.file_name())).unwrap();
+        labels.push(format!("{},{}", query.file_name(), query.label.as_deref().unwrap()));
+    }
+    std::fs::write(qdir.path().join("labels.csv"), labels.join("\n") + "\n").unwrap();
+    let (code, stdout, stderr) = mocurve(&[
+        "evaluate-takes",
+        lib,
+        "--queries",
+        qdir.path().to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let evaluation: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(evaluation["queries"], 5);
+    let precision = evaluation["precision_at_k"].as_f64().unwrap();
+    assert!((precision - hits as f64 / 25.0).abs() < 1e-12, "{precision} vs {hits}/25");
+    let overlap = evaluation["mean_overlap"].as_f64().unwrap();
+    assert!(overlap > 0.5 && overlap <= 1.0, "{overlap}");
     // Measured: 18 of 25 (bow 5, guide 5, run 4, dash 2, walk-back 2; dash is found among
     // runs).
     assert!(hits >= 16, "{hits} of 25 places share the query's action");
@@ -249,7 +271,11 @@ fn held_out_clips_find_places_of_their_own_action_in_long_takes() {
         serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
     };
     let (cached, fresh) = (places(""), places("--no-cache"));
-    assert_eq!(cached["stats"]["reused_from_index"], 5, "{}", cached["stats"]);
+    assert_eq!(
+        cached["stats"]["reused_from_index"], 5,
+        "{}",
+        cached["stats"]
+    );
     assert!(fresh["stats"]["reused_from_index"].is_null());
     assert_eq!(cached["matches"], fresh["matches"]);
 }

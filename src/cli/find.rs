@@ -121,6 +121,8 @@ pub struct FindMatch {
     pub lower_bound: f64,
     /// The label of the segment (segments.csv) the place overlaps most.
     pub label: Option<String>,
+    /// The share of the place that segment covers (0 without one).
+    pub label_overlap: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -333,6 +335,10 @@ impl FindCommand {
                 let timing = &library.timings[m.take];
                 let (start, end) = timing.file_range(m.start, n);
                 let file = &library.files[m.take];
+                let segment = library
+                    .segments
+                    .get(file)
+                    .and_then(|s| most_overlapped(s, start, end));
                 FindMatch {
                     rank: rank + 1,
                     file: file.display().to_string(),
@@ -342,10 +348,10 @@ impl FindCommand {
                     end_secs: timing.seconds(end),
                     distance: m.distance,
                     lower_bound: m.lower_bound,
-                    label: library
-                        .segments
-                        .get(file)
-                        .and_then(|s| most_overlapped(s, start, end)),
+                    label: segment.as_ref().map(|(label, _)| label.clone()),
+                    label_overlap: segment.map_or(0.0, |(_, overlap)| {
+                        overlap as f64 / (end - start).max(1) as f64
+                    }),
                 }
             })
             .collect();
@@ -399,14 +405,15 @@ fn working_frame(timing: &Timing, frame: usize) -> usize {
     (frame as f64 * scale).round() as usize
 }
 
-/// The label of the segment that overlaps file frames [start, end) most.
-fn most_overlapped(segments: &[Segment], start: usize, end: usize) -> Option<String> {
+/// The label of the segment that overlaps file frames [start, end) most, and the frames it
+/// overlaps.
+fn most_overlapped(segments: &[Segment], start: usize, end: usize) -> Option<(String, usize)> {
     segments
         .iter()
         .map(|s| (s.end.min(end).saturating_sub(s.start.max(start)), s))
         .filter(|(overlap, _)| *overlap > 0)
         .max_by_key(|(overlap, _)| *overlap)
-        .map(|(_, s)| s.label.clone())
+        .map(|(overlap, s)| (s.label.clone(), overlap))
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {

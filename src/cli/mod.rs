@@ -8,6 +8,7 @@
 pub mod curves_io;
 mod error;
 pub mod evaluate;
+pub mod evaluate_takes;
 pub mod experiment;
 pub mod find;
 pub mod inspect;
@@ -71,6 +72,9 @@ pub enum Command {
     /// Find where, inside the takes of a library, something like the query happens: every
     /// window of every take, k nearest places or all within a range, exact.
     Find(find::FindCommand),
+    /// Score `find` on labelled takes: for each labelled query clip of QDIR, the k places found
+    /// in DIR's takes against DIR's segments.csv (precision at k, mean overlap).
+    EvaluateTakes(evaluate_takes::EvaluateTakesCommand),
 }
 
 impl Command {
@@ -88,6 +92,7 @@ impl Command {
             Command::Inspect(c) => c.run(out),
             Command::Query(c) => c.run(out),
             Command::Find(c) => c.run(out),
+            Command::EvaluateTakes(c) => c.run(out),
         }
     }
 }
