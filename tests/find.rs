@@ -208,7 +208,11 @@ fn held_out_clips_find_places_of_their_own_action_in_long_takes() {
     let mut labels = vec!["file,content".to_string()];
     for query in &queries {
         std::fs::copy(&query.motion.source, qdir.path().join(query.file_name())).unwrap();
-        labels.push(format!("{},{}", query.file_name(), query.label.as_deref().unwrap()));
+        labels.push(format!(
+            "{},{}",
+            query.file_name(),
+            query.label.as_deref().unwrap()
+        ));
     }
     std::fs::write(qdir.path().join("labels.csv"), labels.join("\n") + "\n").unwrap();
     let (code, stdout, stderr) = mocurve(&[
@@ -222,7 +226,10 @@ fn held_out_clips_find_places_of_their_own_action_in_long_takes() {
     let evaluation: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(evaluation["queries"], 5);
     let precision = evaluation["precision_at_k"].as_f64().unwrap();
-    assert!((precision - hits as f64 / 25.0).abs() < 1e-12, "{precision} vs {hits}/25");
+    assert!(
+        (precision - hits as f64 / 25.0).abs() < 1e-12,
+        "{precision} vs {hits}/25"
+    );
     let overlap = evaluation["mean_overlap"].as_f64().unwrap();
     assert!(overlap > 0.5 && overlap <= 1.0, "{overlap}");
     // Measured: 18 of 25 (bow 5, guide 5, run 4, dash 2, walk-back 2; dash is found among

@@ -9,6 +9,7 @@ pub mod load;
 pub mod mapping;
 pub mod skeleton;
 mod text;
+pub mod transform;
 
 pub use error::{LoadError, LoadErrorKind};
 pub use kinematics::{JointPositions, forward_kinematics};
