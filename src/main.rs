@@ -46,7 +46,24 @@ fn argument_error(error: &clap::Error) -> ExitCode {
 
 #[cfg(feature = "gui")]
 fn gui(args: &GuiArgs) -> anyhow::Result<u8> {
-    mocurve::app::run(args.open.clone(), args.cache.dir()).context("the explorer failed")?;
+    use mocurve::app::script::StartQuery;
+    use mocurve::cli::StartView;
+    let options = mocurve::app::RunOptions {
+        open: args.open.clone(),
+        cache_dir: args.cache.dir(),
+        query: args.query.clone().map(|file| StartQuery {
+            file,
+            frames: args.query_frames,
+        }),
+        view: args.view.map(|v| match v {
+            StartView::Motion => mocurve::app::View::Motion,
+            StartView::Comparison => mocurve::app::View::Comparison,
+        }),
+        screenshot: args.screenshot.clone(),
+        size: args.window_size.map(|(w, h)| [w as f32, h as f32]),
+        epsilon: args.epsilon,
+    };
+    mocurve::app::run(options).context("the explorer failed")?;
     Ok(mocurve::cli::EXIT_OK)
 }
 

@@ -104,3 +104,26 @@ fn a_file_that_cannot_be_written_exits_3_naming_it_and_its_cause() {
         "the chain is printed once: {stderr}"
     );
 }
+
+#[cfg(feature = "gui")]
+#[test]
+fn a_screenshot_without_a_display_fails_clearly_with_exit_2() {
+    let out_dir = tempfile::tempdir().unwrap();
+    let png = out_dir.path().join("shot.png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mocurve"))
+        .args(["--query", "walk_normal_001.bvh", "--screenshot"])
+        .arg(&png)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(stderr.contains("cannot open the window"), "{stderr}");
+    assert!(!png.exists());
+    // Frames need a query.
+    let (code, _, stderr) = mocurve(&["gui", "--query-frames", "0..10"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--query"), "{stderr}");
+}

@@ -21,6 +21,7 @@ pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
 pub mod query;
+pub mod script;
 mod shell;
 pub mod skeleton_view;
 
@@ -37,7 +38,7 @@ use motion_panel::{Band, MotionPanel, Player};
 use params_panel::ParamsPanel;
 pub use params_panel::Settings;
 use query::Search;
-pub use shell::run;
+pub use shell::{RunOptions, run};
 use skeleton_view::Camera;
 
 /// How long the parameters must rest before the query re-runs, seconds.

@@ -1,10 +1,14 @@
-//! The eframe window around the explorer: persistence of the settings and the native file
-//! dialogs (each on the thread `mocurve-dialog`), which tests never open.
+//! The eframe window around the explorer: persistence of the settings, the native file
+//! dialogs (each on the thread `mocurve-dialog`), which tests never open, and the start script
+//! with its screenshot (`--query`, `--screenshot`).
 
 use super::jobs::Source;
-use super::{DialogRequest, Explorer, Settings};
+use super::script::{Script, ScriptState, StartQuery};
+use super::{DialogRequest, Explorer, Settings, View};
+use crate::cli::CliError;
 use crate::library::cache::FeatureCache;
 use std::path::PathBuf;
+use std::sync::mpsc;
 
 /// The key under which eframe stores the settings.
 const SETTINGS_KEY: &str = "mocurve settings";
@@ -12,7 +16,38 @@ const SETTINGS_KEY: &str = "mocurve settings";
 /// The eframe application: the explorer plus persistence and native dialogs.
 struct Shell {
     explorer: Explorer,
-    dialog: Option<(DialogRequest, std::sync::mpsc::Receiver<Option<PathBuf>>)>,
+    dialog: Option<(DialogRequest, mpsc::Receiver<Option<PathBuf>>)>,
+    script: Option<Script>,
+    screenshot: Option<Screenshot>,
+}
+
+/// A screenshot to save once the start script has settled, then close the window.
+struct Screenshot {
+    path: PathBuf,
+    /// The image, once asked for.
+    receiver: Option<mpsc::Receiver<std::sync::Arc<egui::ColorImage>>>,
+    /// What happened, read by [`run`] after the window closed.
+    outcome: mpsc::Sender<Result<(), CliError>>,
+}
+
+/// How the explorer starts.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// A file or folder to open (None: the last library, else the demo).
+    pub open: Option<PathBuf>,
+    /// The folder of the feature indexes (None: folders are parsed at every open).
+    pub cache_dir: Option<PathBuf>,
+    /// A clip of the library to run as the query once it has loaded.
+    pub query: Option<StartQuery>,
+    /// The view to end the start on (None: the comparison with a query, else the motion).
+    pub view: Option<View>,
+    /// Save a PNG of the window here once everything is idle, then exit (settings are then
+    /// the defaults, and not saved).
+    pub screenshot: Option<PathBuf>,
+    /// The window's inner size, points (None: 1500 x 950).
+    pub size: Option<[f32; 2]>,
+    /// The envelope width parameter to start with (None: the saved one).
+    pub epsilon: Option<f64>,
 }
 
 impl Shell {
@@ -72,6 +107,48 @@ impl Shell {
             }
         }
     }
+    /// Steps the start script; once it has settled, asks for the screenshot, saves it and
+    /// closes the window.
+    fn script(&mut self, ctx: &egui::Context) {
+        let Some(script) = &mut self.script else {
+            return;
+        };
+        let state = script.step(&mut self.explorer);
+        let Some(shot) = &mut self.screenshot else {
+            if state != ScriptState::Running {
+                if let ScriptState::Failed(message) = state {
+                    self.explorer.set_status(message);
+                }
+                self.script = None;
+            }
+            ctx.request_repaint();
+            return;
+        };
+        match (state, &shot.receiver) {
+            (ScriptState::Running, _) => {}
+            (ScriptState::Failed(message), _) => {
+                let _ = shot.outcome.send(Err(CliError::usage(message)));
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            (ScriptState::Settled, None) => {
+                let (sender, receiver) = mpsc::channel();
+                let wake = ctx.clone();
+                ctx.request_screenshot(move |image| {
+                    let _ = sender.send(image);
+                    wake.request_repaint();
+                });
+                shot.receiver = Some(receiver);
+            }
+            (ScriptState::Settled, Some(receiver)) => {
+                if let Ok(image) = receiver.try_recv() {
+                    let saved = super::script::save_png(&shot.path, &image);
+                    let _ = shot.outcome.send(saved);
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+        }
+        ctx.request_repaint();
+    }
 }
 
 impl eframe::App for Shell {
@@ -83,43 +160,91 @@ impl eframe::App for Shell {
         {
             self.open_dialog(request, ui.ctx());
         }
+        self.script(ui.ctx());
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, SETTINGS_KEY, self.explorer.settings());
+        // A screenshot run starts from the defaults and leaves the saved settings alone.
+        if self.screenshot.is_none() {
+            eframe::set_value(storage, SETTINGS_KEY, self.explorer.settings());
+        }
     }
 }
 
-/// Opens the explorer's window on `open` (else the last library, else the demo), with the
-/// feature indexes of libraries in `cache_dir` (None: folders are parsed at every open).
-pub fn run(open: Option<PathBuf>, cache_dir: Option<PathBuf>) -> anyhow::Result<()> {
-    let options = eframe::NativeOptions {
+/// Opens the explorer's window as `options` say. Errors: no window could be made (exit 2), the
+/// start script could not run (exit 2), the screenshot could not be written (exit 3).
+pub fn run(options: RunOptions) -> anyhow::Result<()> {
+    let size = options.size.unwrap_or([1500.0, 950.0]);
+    let screenshot_run = options.screenshot.is_some();
+    // A screenshot run keeps its state in a folder of its own, emptied first, so it starts
+    // from the defaults (window size, panels, parameters) and leaves the saved ones alone.
+    let scratch = screenshot_run.then(|| {
+        let dir = std::env::temp_dir().join(format!("mocurve-screenshot-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    });
+    let native = eframe::NativeOptions {
+        persistence_path: scratch.clone(),
         viewport: egui::ViewportBuilder::default()
             .with_title("mocurve")
-            .with_inner_size([1500.0, 950.0])
+            .with_inner_size(size)
             .with_drag_and_drop(true),
         ..Default::default()
     };
-    eframe::run_native(
+    let (outcome, outcome_receiver) = mpsc::channel();
+    let ran = eframe::run_native(
         "mocurve",
-        options,
-        Box::new(move |cc| {
-            let settings: Settings = cc
-                .storage
-                .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
-                .unwrap_or_default();
-            let source = match (open, &settings.last_path) {
-                (Some(path), _) => Source::Path(path),
-                (None, Some(last)) if last.exists() => Source::Path(last.clone()),
-                _ => Source::Demo,
-            };
-            let mut explorer = Explorer::new(source, settings);
-            explorer.set_cache(cache_dir.map(FeatureCache::new));
-            Ok(Box::new(Shell {
-                explorer,
-                dialog: None,
-            }))
-        }),
+        native,
+        Box::new(move |cc| Ok(Box::new(Shell::new(options, cc.storage, outcome)))),
     )
-    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+    .map_err(|e| CliError::usage(format!("cannot open the window: {e}")));
+    if let Some(scratch) = &scratch {
+        let _ = std::fs::remove_dir_all(scratch);
+    }
+    ran?;
+    if screenshot_run {
+        match outcome_receiver.try_recv() {
+            Ok(result) => result?,
+            Err(_) => {
+                return Err(CliError::usage("the window closed before the screenshot").into());
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Shell {
+    fn new(
+        options: RunOptions,
+        storage: Option<&dyn eframe::Storage>,
+        outcome: mpsc::Sender<Result<(), CliError>>,
+    ) -> Self {
+        let mut settings: Settings = match (&options.screenshot, storage) {
+            (None, Some(storage)) => eframe::get_value(storage, SETTINGS_KEY).unwrap_or_default(),
+            _ => Settings::default(),
+        };
+        if let Some(epsilon) = options.epsilon {
+            settings.params.epsilon = epsilon;
+        }
+        let source = match (options.open, &settings.last_path) {
+            (Some(path), _) => Source::Path(path),
+            (None, Some(last)) if last.exists() => Source::Path(last.clone()),
+            _ => Source::Demo,
+        };
+        let mut explorer = Explorer::new(source, settings);
+        explorer.set_cache(options.cache_dir.map(FeatureCache::new));
+        let scripted = options.query.is_some() || options.view.is_some();
+        let screenshot = options.screenshot.map(|path| Screenshot {
+            path,
+            receiver: None,
+            outcome,
+        });
+        Self {
+            explorer,
+            dialog: None,
+            script: (scripted || screenshot.is_some())
+                .then(|| Script::new(options.query, options.view)),
+            screenshot,
+        }
+    }
 }

@@ -93,8 +93,46 @@ pub struct GuiArgs {
     /// Open this file or folder in the explorer instead of the last library or the demo.
     #[arg(long, value_name = "PATH")]
     pub open: Option<PathBuf>,
+    /// Once the library has loaded, run this clip of it (its path or file name) as the query
+    /// and open the comparison with the first match.
+    #[arg(long, value_name = "FILE")]
+    pub query: Option<PathBuf>,
+    /// Use frames A..B of the query (end exclusive).
+    #[arg(long, value_name = "A..B", value_parser = query::parse_frames, requires = "query")]
+    pub query_frames: Option<(usize, usize)>,
+    /// Once every background job is idle, save a PNG of the window here and exit (starts
+    /// from the default parameters and saves no settings).
+    #[arg(long, value_name = "OUT.png")]
+    pub screenshot: Option<PathBuf>,
+    /// The view to start on (default: the comparison with --query, else the motion).
+    #[arg(long, value_enum)]
+    pub view: Option<StartView>,
+    /// The window's inner size, e.g. 1600x1000.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub window_size: Option<(u32, u32)>,
+    /// Start with this envelope width (epsilon, a fraction of the working length).
+    #[arg(long, value_name = "E")]
+    pub epsilon: Option<f64>,
     #[command(flatten)]
     pub cache: CacheArgs,
+}
+
+/// The explorer's central views.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StartView {
+    Motion,
+    Comparison,
+}
+
+/// Parses `WxH` (pixels, each 100..=8192).
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("expected WxH, e.g. 1600x1000, each 100 to 8192, not {text:?}");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(100..=8192).contains(&w) || !(100..=8192).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 /// Where libraries' feature indexes live.
