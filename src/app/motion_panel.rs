@@ -244,10 +244,11 @@ impl MotionPanel {
                     }
                 }
             });
-        ui.checkbox(&mut self.show_envelope, "envelope and simplified curve")
+        ui.checkbox(&mut self.show_envelope, "envelope and simplifications")
             .on_hover_text(
                 "The band U/L of radius r around one curve at the working length, \
-                 and its Lowe simplification (dashed)",
+                 its Lowe simplification (grey, dashed) and the envelope's simplified \
+                 U'/L' (dashed, the curve's colour)",
             );
         egui::ComboBox::from_label("of curve")
             .selected_text(names.get(self.focus).map_or("", String::as_str))
@@ -418,4 +419,23 @@ fn envelope_items(plot: &mut egui_plot::PlotUi<'_>, f: &CurveFeatures, focus: us
             .style(egui_plot::LineStyle::dashed_loose())
             .width(1.5),
     );
+    // The envelope's own simplifications U'/L' (SPEC §6, the modified Lowe), which the bound
+    // LB_Keogh_Lowe compares candidates with.
+    for (name, side) in [
+        ("simplified envelope U'", &f.lowe.upper),
+        ("simplified envelope L'", &f.lowe.lower),
+    ] {
+        let points: PlotPoints = side
+            .t
+            .iter()
+            .zip(&side.p)
+            .map(|(&t, &p)| [t * to_frame(1), p])
+            .collect();
+        plot.add(
+            Line::new(name, points)
+                .color(color.gamma_multiply(0.8))
+                .style(egui_plot::LineStyle::dashed_dense())
+                .width(1.2),
+        );
+    }
 }

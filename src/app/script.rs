@@ -158,7 +158,7 @@ impl Explorer {
     }
 }
 
-/// Writes `image` to `path` as an 8-bit RGBA PNG.
+/// Writes `image` (a window: opaque) to `path` as an 8-bit RGB PNG.
 pub fn save_png(path: &Path, image: &egui::ColorImage) -> Result<(), CliError> {
     let io = CliError::io("write the screenshot", path);
     let file = std::fs::File::create(path).map_err(&io)?;
@@ -168,12 +168,16 @@ pub fn save_png(path: &Path, image: &egui::ColorImage) -> Result<(), CliError> {
         u32::try_from(height).unwrap_or(u32::MAX),
     );
     let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::High);
     let pixels: Vec<u8> = image
         .pixels
         .iter()
-        .flat_map(|p| p.to_srgba_unmultiplied())
+        .flat_map(|p| {
+            let [r, g, b, _] = p.to_srgba_unmultiplied();
+            [r, g, b]
+        })
         .collect();
     let encoded = encoder.write_header().and_then(|mut writer| {
         writer
