@@ -6,11 +6,15 @@
 
 mod common;
 
+use egui::accesskit::Role;
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use mocurve::app::jobs::Source;
 use mocurve::app::script::{Script, ScriptState, StartQuery};
 use mocurve::app::{Explorer, Settings, View};
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// The explorer with its start script, as the shell steps them.
@@ -116,4 +120,214 @@ fn a_start_query_outside_the_library_or_its_frames_fails_with_a_message() {
         panic!("frames beyond the clip cannot be the query");
     };
     assert!(message.contains("0..100000"), "{message}");
+}
+
+fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
+    let app = Explorer::new(source, Settings::default());
+    let mut harness = Harness::builder()
+        .with_size(size)
+        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+fn settle(harness: &mut Harness<'static, Explorer>) {
+    let started = Instant::now();
+    while {
+        harness.step();
+        harness.state().is_busy()
+    } {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "never settled"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(3);
+}
+
+/// The motion view's plots and the query controls lie inside a window of `size`, the plots
+/// left of the query panel; with `all_matches`, so does every match's row.
+fn assert_usable(harness: &Harness<'static, Explorer>, size: egui::Vec2, all_matches: bool) {
+    let window = egui::Rect::from_min_size(egui::Pos2::ZERO, size);
+    let query = harness.get_by_label("Query").rect();
+    let run = harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .rect();
+    let plot = harness.get_by_label("curves plot").rect();
+    let skeleton = harness.get_by_label("skeleton view").rect();
+    for (what, rect) in [
+        ("query", query),
+        ("run", run),
+        ("plot", plot),
+        ("skeleton", skeleton),
+    ] {
+        assert!(
+            window.contains_rect(rect),
+            "{what} {rect:?} outside {window:?}"
+        );
+    }
+    assert!(
+        plot.width() >= 250.0 && plot.height() >= 120.0,
+        "plot {plot:?}"
+    );
+    assert!(skeleton.width() >= 100.0, "skeleton {skeleton:?}");
+    assert!(
+        plot.right() <= query.left() && skeleton.right() <= query.left(),
+        "plot {plot:?} skeleton {skeleton:?} query {query:?}"
+    );
+    if !all_matches {
+        return;
+    }
+    // Every match's row shows in the query panel.
+    let explorer = harness.state();
+    let library = explorer.library().unwrap();
+    for m in &explorer.results().unwrap().result.matches {
+        let name = &library.clips.info(m.motion).unwrap().name;
+        let shown = harness
+            .get_all_by_role_and_label(Role::Button, name)
+            .any(|n| n.rect().left() >= query.left() && window.contains_rect(n.rect()));
+        assert!(shown, "match {name} not shown in the query panel");
+    }
+}
+
+#[test]
+fn at_800_by_600_the_query_controls_plots_and_matches_stay_usable() {
+    let size = egui::vec2(800.0, 600.0);
+    let mut harness = harness_at(Source::Demo, [size.x, size.y]);
+    assert!(harness.state().results().is_none());
+    // Run query works at this size: the selected motion becomes the query.
+    harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .click();
+    settle(&mut harness);
+    assert_eq!(harness.state().results().unwrap().result.matches.len(), 10);
+    assert_usable(&harness, size, true);
+}
+
+#[test]
+fn a_window_resized_to_9000_and_back_keeps_its_state_and_layout() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .click();
+    settle(&mut harness);
+    let before = harness.state().query();
+    harness.set_size(egui::vec2(9000.0, 9000.0));
+    harness.run_steps(3);
+    assert_usable(&harness, egui::vec2(9000.0, 9000.0), true);
+    harness.set_size(egui::vec2(800.0, 600.0));
+    harness.run_steps(3);
+    assert_eq!(harness.state().query(), before);
+    assert_eq!(harness.state().library().unwrap().clips.len(), 35);
+    // The parameters were open at the larger size and stay open: the matches are below them,
+    // in the panel's scroll area.
+    assert_usable(&harness, egui::vec2(800.0, 600.0), false);
+}
+
+/// The explorer with dialogs as the window has them, but a test's opener and availability.
+struct WithDialogs {
+    explorer: Explorer,
+    dialogs: mocurve::app::dialogs::Dialogs,
+}
+
+fn with_dialogs(
+    opener: mocurve::app::dialogs::Opener,
+    available: Result<(), String>,
+) -> Harness<'static, WithDialogs> {
+    let app = WithDialogs {
+        explorer: Explorer::new(Source::Demo, Settings::default()),
+        dialogs: mocurve::app::dialogs::Dialogs::new(opener, available),
+    };
+    let mut harness = Harness::builder()
+        .with_size([1500.0, 950.0])
+        .build_ui_state(
+            |ui, s: &mut WithDialogs| {
+                s.explorer.ui(ui);
+                s.dialogs.update(&mut s.explorer, ui.ctx());
+            },
+            app,
+        );
+    let started = Instant::now();
+    while {
+        harness.step();
+        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
+    } {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "never settled"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(2);
+    harness
+}
+
+fn settle_dialogs(harness: &mut Harness<'static, WithDialogs>) {
+    let started = Instant::now();
+    while {
+        harness.step();
+        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
+    } {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "never settled"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(2);
+}
+
+#[test]
+fn with_no_desktop_portal_open_and_export_say_so_in_the_status_line() {
+    let opened = Arc::new(AtomicUsize::new(0));
+    let count = Arc::clone(&opened);
+    let opener: mocurve::app::dialogs::Opener = Arc::new(move |_| {
+        count.fetch_add(1, Ordering::Relaxed);
+        None
+    });
+    let no_portal = mocurve::app::dialogs::availability(|_| None, |_| false);
+    assert!(
+        no_portal.is_err(),
+        "no D-Bus session and no zenity: no dialog"
+    );
+    let mut harness = with_dialogs(opener, no_portal);
+    // Ctrl+O.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    settle_dialogs(&mut harness);
+    harness.get_by_label_contains("Cannot open a folder: no file dialog can open here");
+    harness.get_by_label_contains("drop a file or folder on the window");
+    // File › Open folder…
+    harness.state_mut().explorer.set_status(String::new());
+    harness.get_by_label("File").click();
+    harness.run_steps(2);
+    harness.get_by_label_contains("Open folder…").click();
+    settle_dialogs(&mut harness);
+    harness.get_by_label_contains("Cannot open a folder: no file dialog can open here");
+    // Export CSV, once there are matches.
+    harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .click();
+    settle_dialogs(&mut harness);
+    harness
+        .get_by_role_and_label(Role::Button, "Export CSV")
+        .click();
+    settle_dialogs(&mut harness);
+    harness.get_by_label_contains("Cannot export the matches: no file dialog can open here");
+    assert_eq!(opened.load(Ordering::Relaxed), 0, "no dialog was tried");
+}
+
+#[test]
+fn a_dialog_that_closes_without_a_path_says_nothing_was_chosen() {
+    let opener: mocurve::app::dialogs::Opener = Arc::new(|_| None);
+    let mut harness = with_dialogs(opener, Ok(()));
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    settle_dialogs(&mut harness);
+    harness.get_by_label_contains("Nothing chosen to open a folder");
+    // A portal or zenity makes a dialog possible.
+    let bus = |name: &str| (name == "DBUS_SESSION_BUS_ADDRESS").then(|| "unix:path=/b".into());
+    assert!(mocurve::app::dialogs::availability(bus, |_| false).is_ok());
+    let path = |name: &str| (name == "PATH").then(|| "/usr/bin".into());
+    let zenity = |p: &std::path::Path| p == std::path::Path::new("/usr/bin/zenity");
+    assert!(mocurve::app::dialogs::availability(path, zenity).is_ok());
 }

@@ -166,8 +166,10 @@ impl ComparePanel {
 /// Every curve's numbers with their totals; returns the curve clicked.
 fn numbers_grid(ui: &mut Ui, comparison: &Comparison, k: usize) -> Option<usize> {
     let mut clicked = None;
+    // Folded at first in a small window, so the plots show.
+    let roomy = ui.ctx().content_rect().height() >= 800.0;
     egui::CollapsingHeader::new("Per-curve bounds and distances")
-        .default_open(true)
+        .default_open(roomy)
         .show(ui, |ui| {
             egui::Grid::new("per curve")
                 .striped(true)

@@ -98,9 +98,13 @@ impl Explorer {
             }
         }
         self.top_bar(ui);
+        // Side panels at most a fifth and a third of the window, so the centre keeps nearly
+        // half of a small one (800 x 600: 160 + 272 of 800 points), also after a shrink.
+        let width = ui.available_width();
         egui::Panel::left("library panel")
             .resizable(true)
-            .default_size(290.0)
+            .default_size(290.0f32.min(width * 0.2))
+            .max_size((width * 0.2).max(120.0))
             .show(ui, |ui| {
                 let load = self.load_job.as_ref();
                 let library = self.library.as_ref();
@@ -110,7 +114,8 @@ impl Explorer {
             });
         egui::Panel::right("query panel")
             .resizable(true)
-            .default_size(400.0)
+            .default_size(440.0f32.min(width * 0.34))
+            .max_size((width * 0.34).max(200.0))
             .show(ui, |ui| self.query_panel(ui, now));
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
@@ -135,8 +140,10 @@ impl Explorer {
         egui::ScrollArea::vertical()
             .id_salt("query panel scroll")
             .show(ui, |ui| {
+                // Folded at first in a small window, so the query and its matches show.
+                let roomy = ui.ctx().content_rect().height() >= 800.0;
                 egui::CollapsingHeader::new("Parameters")
-                    .default_open(true)
+                    .default_open(roomy)
                     .show(ui, |ui| {
                         if self.params_panel.ui(ui, &mut self.settings) {
                             self.parameters_changed(now);

@@ -41,7 +41,10 @@ impl MatchesPanel {
             return None;
         };
         let mut action = query_controls(ui, clips, search, can_run);
-        let results = search.results()?;
+        // Before the first answer, Run is all there is to ask for.
+        let Some(results) = search.results() else {
+            return action;
+        };
         summary(ui, results);
         ui.horizontal(|ui| {
             if ui.button("Export CSV").clicked() {
@@ -146,9 +149,10 @@ fn matches_grid(
     compare_with: Option<usize>,
 ) -> Option<usize> {
     let mut clicked = None;
-    egui::ScrollArea::vertical()
+    // Scrolls both ways in a narrow panel; at least ten rows tall.
+    egui::ScrollArea::both()
         .id_salt("matches")
-        .max_height(ui.available_height() * 0.6)
+        .max_height((ui.available_height() * 0.6).max(250.0))
         .show(ui, |ui| {
             egui::Grid::new("matches grid")
                 .striped(true)

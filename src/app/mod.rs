@@ -12,6 +12,7 @@
 pub mod clips;
 pub mod compare_panel;
 pub mod comparison;
+pub mod dialogs;
 pub mod export;
 mod frame;
 pub mod jobs;

@@ -48,7 +48,11 @@ impl Player {
 
 /// The transport row: play/pause, scrubber, speed.
 pub fn transport(ui: &mut Ui, player: &mut Player, frames: usize) {
+    // The sliders share what the button and their labels leave, so the row never grows wider
+    // than the view (a wider row would widen the plot below it under the side panel).
+    let slider = ((ui.available_width() - 280.0) / 2.0).clamp(40.0, 220.0);
     ui.horizontal(|ui| {
+        ui.spacing_mut().slider_width = slider;
         let label = if player.playing { "Pause" } else { "Play" };
         if ui
             .button(label)
@@ -219,7 +223,10 @@ impl MotionPanel {
                 action = Some(MotionAction::UseAsQuery);
             }
         });
-        let side = (ui.available_height() * 0.42).clamp(160.0, 420.0);
+        // The skeleton's square leaves room for the curve toggles beside it.
+        let side = (ui.available_height() * 0.42)
+            .min(ui.available_width() - 215.0)
+            .clamp(100.0, 420.0);
         ui.horizontal(|ui| {
             skeleton_view::show(ui, &clip, cx.player.frame, cx.camera, Vec2::splat(side));
             ui.vertical(|ui| self.curve_controls(ui, curves.names()));

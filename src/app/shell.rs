@@ -1,10 +1,11 @@
 //! The eframe window around the explorer: persistence of the settings, the native file
-//! dialogs (each on the thread `mocurve-dialog`), which tests never open, and the start script
-//! with its screenshot (`--query`, `--screenshot`).
+//! dialogs ([`super::dialogs`], rfd), which tests never open, and the start script with its
+//! screenshot (`--query`, `--screenshot`).
 
+use super::dialogs::{self, Dialogs};
 use super::jobs::Source;
 use super::script::{Script, ScriptState, StartQuery};
-use super::{DialogRequest, Explorer, Settings, View};
+use super::{Explorer, Settings, View};
 use crate::cli::CliError;
 use crate::library::cache::FeatureCache;
 use std::path::PathBuf;
@@ -13,10 +14,36 @@ use std::sync::mpsc;
 /// The key under which eframe stores the settings.
 const SETTINGS_KEY: &str = "mocurve settings";
 
+/// The largest window side asked of the window manager, points: the size of the largest texture
+/// every wgpu adapter makes (a larger surface is a wgpu panic).
+const MAX_WINDOW_SIDE: f32 = 8192.0;
+
+/// egui's wgpu set-up, except that the device asks for the largest textures the adapter can
+/// make (egui asks for 8192): a window resized beyond 8192 pixels where no window manager keeps
+/// it within [`MAX_WINDOW_SIDE`] (a bare X server) then still has a surface, up to the GPU's
+/// limit (16384 on lavapipe and most desktop GPUs).
+fn wgpu_options() -> eframe::WgpuConfiguration {
+    use eframe::egui_wgpu::{WgpuSetup, WgpuSetupCreateNew};
+    let mut setup = WgpuSetupCreateNew::without_display_handle();
+    let egui_descriptor = std::sync::Arc::clone(&setup.device_descriptor);
+    setup.device_descriptor = std::sync::Arc::new(move |adapter| {
+        let mut descriptor = egui_descriptor(adapter);
+        let limits = &mut descriptor.required_limits;
+        limits.max_texture_dimension_2d = limits
+            .max_texture_dimension_2d
+            .max(adapter.limits().max_texture_dimension_2d);
+        descriptor
+    });
+    eframe::WgpuConfiguration {
+        wgpu_setup: WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
+
 /// The eframe application: the explorer plus persistence and native dialogs.
 struct Shell {
     explorer: Explorer,
-    dialog: Option<(DialogRequest, mpsc::Receiver<Option<PathBuf>>)>,
+    dialogs: Dialogs,
     script: Option<Script>,
     screenshot: Option<Screenshot>,
 }
@@ -51,62 +78,6 @@ pub struct RunOptions {
 }
 
 impl Shell {
-    fn open_dialog(&mut self, request: DialogRequest, ctx: &egui::Context) {
-        let (sender, receiver) = std::sync::mpsc::channel();
-        let wake = ctx.clone();
-        // The dialog blocks its thread until answered; it is not joined (a window closed with
-        // a dialog open leaves with it).
-        let spawned = std::thread::Builder::new()
-            .name("mocurve-dialog".into())
-            .spawn(move || {
-                let dialog = rfd::FileDialog::new();
-                let path = match request {
-                    DialogRequest::OpenFile => dialog
-                        .add_filter("motion files", &["bvh", "amc"])
-                        .pick_file(),
-                    DialogRequest::OpenFolder => dialog.pick_folder(),
-                    DialogRequest::Export(format) => dialog
-                        .set_file_name(format!("matches.{}", format.extension()))
-                        .save_file(),
-                };
-                let _ = sender.send(path);
-                wake.request_repaint();
-            });
-        match spawned {
-            Ok(_) => self.dialog = Some((request, receiver)),
-            Err(e) => self
-                .explorer
-                .set_status(format!("Cannot open the dialog: {e}")),
-        }
-    }
-
-    fn poll_dialog(&mut self) {
-        let Some((request, receiver)) = &self.dialog else {
-            return;
-        };
-        let Ok(answer) = receiver.try_recv() else {
-            return;
-        };
-        let request = *request;
-        self.dialog = None;
-        let Some(path) = answer else {
-            return;
-        };
-        match request {
-            DialogRequest::OpenFile | DialogRequest::OpenFolder => {
-                self.explorer.open(Source::Path(path));
-            }
-            DialogRequest::Export(format) => {
-                let Some(text) = self.explorer.export_text(format) else {
-                    return;
-                };
-                self.explorer.set_status(match std::fs::write(&path, text) {
-                    Ok(()) => format!("Exported the matches to {}", path.display()),
-                    Err(e) => format!("Could not write {}: {e}", path.display()),
-                });
-            }
-        }
-    }
     /// Steps the start script; once it has settled, asks for the screenshot, saves it and
     /// closes the window.
     fn script(&mut self, ctx: &egui::Context) {
@@ -153,13 +124,8 @@ impl Shell {
 
 impl eframe::App for Shell {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        self.poll_dialog();
         self.explorer.ui(ui);
-        if self.dialog.is_none()
-            && let Some(request) = self.explorer.take_dialog()
-        {
-            self.open_dialog(request, ui.ctx());
-        }
+        self.dialogs.update(&mut self.explorer, ui.ctx());
         self.script(ui.ctx());
     }
 
@@ -185,9 +151,11 @@ pub fn run(options: RunOptions) -> anyhow::Result<()> {
     });
     let native = eframe::NativeOptions {
         persistence_path: scratch.clone(),
+        wgpu_options: wgpu_options(),
         viewport: egui::ViewportBuilder::default()
             .with_title("mocurve")
             .with_inner_size(size)
+            .with_max_inner_size([MAX_WINDOW_SIDE, MAX_WINDOW_SIDE])
             .with_drag_and_drop(true),
         ..Default::default()
     };
@@ -241,7 +209,7 @@ impl Shell {
         });
         Self {
             explorer,
-            dialog: None,
+            dialogs: Dialogs::new(dialogs::rfd_opener(), dialogs::system_availability()),
             script: (scripted || screenshot.is_some())
                 .then(|| Script::new(options.query, options.view)),
             screenshot,

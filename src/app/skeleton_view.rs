@@ -210,6 +210,7 @@ impl Projection {
 /// Shows `clip` at `frame` in a square of `size` points; dragging orbits, scrolling zooms.
 pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: Vec2) {
     let (response, painter) = ui.allocate_painter(size, Sense::drag());
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "skeleton view"));
     let rect = response.rect;
     painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
     steer(ui, &response, camera);

@@ -1,0 +1,173 @@
+//! The native file dialogs the UI asks for ([`DialogRequest`]), each run on the thread
+//! `mocurve-dialog` and answered on a later frame. On Linux the dialog is the desktop portal
+//! (xdg-desktop-portal over D-Bus) or else zenity; with neither, rfd answers nothing, exactly
+//! as if the person had cancelled. So the explorer checks first ([`availability`]) and says
+//! so in the status line, and says what happened when a dialog closes without a path. The
+//! window uses rfd; tests give their own opener and availability.
+
+use super::jobs::Source;
+use super::{DialogRequest, Explorer};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, mpsc};
+
+/// Opens a dialog and blocks until it is answered (None: cancelled or failed).
+pub type Opener = Arc<dyn Fn(DialogRequest) -> Option<PathBuf> + Send + Sync>;
+
+/// What a dialog would do.
+fn purpose(request: DialogRequest) -> &'static str {
+    match request {
+        DialogRequest::OpenFile => "open a file",
+        DialogRequest::OpenFolder => "open a folder",
+        DialogRequest::Export(_) => "export the matches",
+    }
+}
+
+/// What to do instead of a dialog.
+fn instead(request: DialogRequest) -> &'static str {
+    match request {
+        DialogRequest::OpenFile | DialogRequest::OpenFolder => {
+            "drop a file or folder on the window, or start with `mocurve --open PATH`"
+        }
+        DialogRequest::Export(_) => "`mocurve query --json` writes the same matches",
+    }
+}
+
+/// Whether a file dialog can appear: on Linux and the BSDs a D-Bus session for the desktop
+/// portal (`DBUS_SESSION_BUS_ADDRESS`, or the bus socket in `XDG_RUNTIME_DIR`) or zenity on
+/// `PATH`. `var` reads the environment; `exists` tells whether a path exists.
+pub fn availability(
+    var: impl Fn(&str) -> Option<String>,
+    exists: impl Fn(&Path) -> bool,
+) -> Result<(), String> {
+    if !cfg!(all(unix, not(target_os = "macos"))) {
+        return Ok(());
+    }
+    let bus = var("DBUS_SESSION_BUS_ADDRESS").is_some_and(|a| !a.is_empty())
+        || var("XDG_RUNTIME_DIR").is_some_and(|d| exists(&Path::new(&d).join("bus")));
+    let zenity = var("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|dir| exists(&dir.join("zenity"))));
+    if bus || zenity {
+        Ok(())
+    } else {
+        Err(
+            "no file dialog can open here: no desktop portal (no D-Bus session) and no zenity"
+                .into(),
+        )
+    }
+}
+
+/// The availability of this process's environment.
+pub fn system_availability() -> Result<(), String> {
+    availability(|name| std::env::var(name).ok(), Path::exists)
+}
+
+/// The rfd dialogs.
+pub fn rfd_opener() -> Opener {
+    Arc::new(|request| {
+        let dialog = rfd::FileDialog::new();
+        match request {
+            DialogRequest::OpenFile => dialog
+                .add_filter("motion files", &["bvh", "amc"])
+                .pick_file(),
+            DialogRequest::OpenFolder => dialog.pick_folder(),
+            DialogRequest::Export(format) => dialog
+                .set_file_name(format!("matches.{}", format.extension()))
+                .save_file(),
+        }
+    })
+}
+
+/// The dialog open, if any, and how dialogs are opened.
+pub struct Dialogs {
+    opener: Opener,
+    available: Result<(), String>,
+    open: Option<(DialogRequest, mpsc::Receiver<Option<PathBuf>>)>,
+}
+
+impl Dialogs {
+    pub fn new(opener: Opener, available: Result<(), String>) -> Self {
+        Self {
+            opener,
+            available,
+            open: None,
+        }
+    }
+
+    /// True while a dialog is open.
+    pub fn is_open(&self) -> bool {
+        self.open.is_some()
+    }
+
+    /// Picks up the answer of the open dialog, then opens the one the explorer asks for (one
+    /// at a time); every outcome is said in the status line.
+    pub fn update(&mut self, explorer: &mut Explorer, ctx: &egui::Context) {
+        self.poll(explorer);
+        if self.open.is_some() {
+            return;
+        }
+        let Some(request) = explorer.take_dialog() else {
+            return;
+        };
+        if let Err(why) = &self.available {
+            explorer.set_status(format!(
+                "Cannot {}: {why}. Instead, {}.",
+                purpose(request),
+                instead(request)
+            ));
+            return;
+        }
+        let (sender, receiver) = mpsc::channel();
+        let (opener, wake) = (Arc::clone(&self.opener), ctx.clone());
+        // The dialog blocks its thread until answered; it is not joined (a window closed with
+        // a dialog open leaves with it).
+        let spawned = std::thread::Builder::new()
+            .name("mocurve-dialog".into())
+            .spawn(move || {
+                let _ = sender.send(opener(request));
+                wake.request_repaint();
+            });
+        match spawned {
+            Ok(_) => {
+                explorer.set_status(format!("Waiting for the dialog to {}…", purpose(request)));
+                self.open = Some((request, receiver));
+            }
+            Err(e) => explorer.set_status(format!("Cannot open the dialog: {e}")),
+        }
+    }
+
+    fn poll(&mut self, explorer: &mut Explorer) {
+        let Some((request, receiver)) = &self.open else {
+            return;
+        };
+        let answer = match receiver.try_recv() {
+            Ok(answer) => answer,
+            Err(mpsc::TryRecvError::Empty) => return,
+            Err(mpsc::TryRecvError::Disconnected) => None,
+        };
+        let request = *request;
+        self.open = None;
+        let Some(path) = answer else {
+            explorer.set_status(format!(
+                "Nothing chosen to {} (if no dialog appeared, none can open here: {}).",
+                purpose(request),
+                instead(request)
+            ));
+            return;
+        };
+        match request {
+            DialogRequest::OpenFile | DialogRequest::OpenFolder => {
+                explorer.open(Source::Path(path));
+            }
+            DialogRequest::Export(format) => {
+                let Some(text) = explorer.export_text(format) else {
+                    explorer.set_status("No matches to export.".into());
+                    return;
+                };
+                explorer.set_status(match std::fs::write(&path, text) {
+                    Ok(()) => format!("Exported the matches to {}", path.display()),
+                    Err(e) => format!("Could not write {}: {e}", path.display()),
+                });
+            }
+        }
+    }
+}
