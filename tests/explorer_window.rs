@@ -331,3 +331,107 @@ fn a_dialog_that_closes_without_a_path_says_nothing_was_chosen() {
     let zenity = |p: &std::path::Path| p == std::path::Path::new("/usr/bin/zenity");
     assert!(mocurve::app::dialogs::availability(path, zenity).is_ok());
 }
+
+/// eframe's storage, in memory.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+
+    fn flush(&mut self) {}
+}
+
+/// Whether the last frame asked the window to close.
+fn asked_to_close(harness: &Harness<'static, Explorer>) -> bool {
+    harness
+        .output()
+        .viewport_output
+        .values()
+        .any(|v| v.commands.contains(&egui::ViewportCommand::Close))
+}
+
+/// Whether one of the next few frames asks the window to close.
+fn closes_soon(harness: &mut Harness<'static, Explorer>) -> bool {
+    (0..4).any(|_| {
+        harness.step();
+        asked_to_close(harness)
+    })
+}
+
+#[test]
+fn quit_closes_through_eframe_and_library_and_parameters_come_back() {
+    let data = tempfile::tempdir().unwrap();
+    common::write_demo_files(
+        data.path(),
+        &[
+            "walk_normal_001.bvh",
+            "run_fast_001.bvh",
+            "bow_slow_001.bvh",
+        ],
+    );
+    let mut harness = harness_at(Source::Path(data.path().to_path_buf()), [1500.0, 950.0]);
+    harness
+        .get_by_role_and_label(Role::Slider, "epsilon")
+        .set_value_accesskit(0.35);
+    settle(&mut harness);
+    harness
+        .get_by_role_and_label(Role::CheckBox, "heading curves (beyond the paper)")
+        .click();
+    settle(&mut harness);
+    // Ctrl+Q (as winit sends it) asks eframe to close the window (which then saves, as below).
+    assert!(!asked_to_close(&harness));
+    harness.event(egui::Event::Key {
+        key: egui::Key::Q,
+        physical_key: None,
+        pressed: true,
+        repeat: false,
+        modifiers: egui::Modifiers::COMMAND,
+    });
+    assert!(closes_soon(&mut harness), "Ctrl+Q closes the window");
+    harness.run_steps(2);
+    // File › Quit too.
+    harness.get_by_label("File").click();
+    harness.run_steps(2);
+    assert!(!asked_to_close(&harness));
+    harness.get_by_label_contains("Quit").click();
+    assert!(closes_soon(&mut harness), "File › Quit closes the window");
+    let mut storage = MemoryStorage::default();
+    mocurve::app::save_settings(harness.state().settings(), &mut storage);
+    drop(harness);
+    // A new window: the same library, the same parameters.
+    let settings = mocurve::app::load_settings(Some(&storage));
+    assert!((settings.params.epsilon - 0.35).abs() < 1e-9);
+    assert!(settings.heading);
+    let source = mocurve::app::start_source(None, &settings);
+    assert_eq!(source, Source::Path(data.path().to_path_buf()));
+    let app = Explorer::new(source, settings);
+    let mut harness = Harness::builder()
+        .with_size([1500.0, 950.0])
+        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+    settle(&mut harness);
+    let library = harness.state().library().unwrap();
+    assert_eq!(library.clips.len(), 3);
+    assert!(library.heading, "the heading curves are back on");
+    assert_eq!(
+        harness.state().envelope_radius(),
+        44,
+        "epsilon 0.35 at length 128"
+    );
+    harness.get_by_label("band radius r = 44");
+    // Nothing stored: the demo and the defaults.
+    let empty = MemoryStorage::default();
+    let defaults = mocurve::app::load_settings(Some(&empty));
+    assert_eq!(defaults, Settings::default());
+    assert_eq!(mocurve::app::start_source(None, &defaults), Source::Demo);
+}

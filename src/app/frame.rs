@@ -268,5 +268,15 @@ impl Explorer {
                 self.dialog = Some(DialogRequest::Export(format));
             }
         }
+        ui.separator();
+        if ui.button("Quit  (Ctrl+Q)").clicked() {
+            self.quit(ui.ctx());
+        }
+    }
+
+    /// Closes the window through eframe, which saves the settings first (as closing it does).
+    /// Ctrl+Q does the same: egui's default quit shortcut sends the same command.
+    pub fn quit(&mut self, ctx: &egui::Context) {
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
     }
 }

@@ -39,7 +39,7 @@ use motion_panel::{Band, MotionPanel, Player};
 use params_panel::ParamsPanel;
 pub use params_panel::Settings;
 use query::Search;
-pub use shell::{RunOptions, run};
+pub use shell::{RunOptions, load_settings, run, save_settings, start_source};
 use skeleton_view::Camera;
 
 /// How long the parameters must rest before the query re-runs, seconds.

@@ -132,8 +132,29 @@ impl eframe::App for Shell {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         // A screenshot run starts from the defaults and leaves the saved settings alone.
         if self.screenshot.is_none() {
-            eframe::set_value(storage, SETTINGS_KEY, self.explorer.settings());
+            save_settings(self.explorer.settings(), storage);
         }
+    }
+}
+
+/// Stores `settings` as the window does when it closes.
+pub fn save_settings(settings: &Settings, storage: &mut dyn eframe::Storage) {
+    eframe::set_value(storage, SETTINGS_KEY, settings);
+}
+
+/// The settings the window starts with: those stored (else the defaults).
+pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> Settings {
+    storage
+        .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
+        .unwrap_or_default()
+}
+
+/// What the window opens: `open`, else the last library when it still exists, else the demo.
+pub fn start_source(open: Option<PathBuf>, settings: &Settings) -> Source {
+    match (open, &settings.last_path) {
+        (Some(path), _) => Source::Path(path),
+        (None, Some(last)) if last.exists() => Source::Path(last.clone()),
+        _ => Source::Demo,
     }
 }
 
@@ -187,18 +208,14 @@ impl Shell {
         storage: Option<&dyn eframe::Storage>,
         outcome: mpsc::Sender<Result<(), CliError>>,
     ) -> Self {
-        let mut settings: Settings = match (&options.screenshot, storage) {
-            (None, Some(storage)) => eframe::get_value(storage, SETTINGS_KEY).unwrap_or_default(),
-            _ => Settings::default(),
+        let mut settings = match &options.screenshot {
+            None => load_settings(storage),
+            Some(_) => Settings::default(),
         };
         if let Some(epsilon) = options.epsilon {
             settings.params.epsilon = epsilon;
         }
-        let source = match (options.open, &settings.last_path) {
-            (Some(path), _) => Source::Path(path),
-            (None, Some(last)) if last.exists() => Source::Path(last.clone()),
-            _ => Source::Demo,
-        };
+        let source = start_source(options.open, &settings);
         let mut explorer = Explorer::new(source, settings);
         explorer.set_cache(options.cache_dir.map(FeatureCache::new));
         let scripted = options.query.is_some() || options.view.is_some();
