@@ -265,7 +265,7 @@ fn a_folder_with_a_corrupt_file_lists_its_error_and_loads_the_rest() {
         error.contains("corrupt.bvh:5:"),
         "names the file and line 5: {error}"
     );
-    harness.get_by_label("1 files failed to load");
+    harness.get_by_label("1 file failed to load");
     harness.get_by_label("corrupt.bvh");
     harness.get_by_label(&error);
     for name in [

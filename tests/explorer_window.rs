@@ -435,3 +435,73 @@ fn quit_closes_through_eframe_and_library_and_parameters_come_back() {
     assert_eq!(defaults, Settings::default());
     assert_eq!(mocurve::app::start_source(None, &defaults), Source::Demo);
 }
+
+#[test]
+fn an_empty_folder_says_no_motion_files_were_found_there() {
+    let empty = tempfile::tempdir().unwrap();
+    std::fs::write(empty.path().join("notes.txt"), "not a motion").unwrap();
+    let harness = harness_at(Source::Path(empty.path().to_path_buf()), [1500.0, 950.0]);
+    let library = harness.state().library().unwrap();
+    assert_eq!(library.clips.len(), 0);
+    let wanted = format!("no .bvh/.amc files found in {}", empty.path().display());
+    // In the middle of the window and in the status line.
+    assert!(
+        harness.query_all_by_label_contains(&wanted).count() >= 2,
+        "{wanted}"
+    );
+    assert!(harness.state().status().contains(&wanted));
+    assert!(
+        harness
+            .query_by_label("Select a motion in the library.")
+            .is_none()
+    );
+}
+
+#[test]
+fn one_failed_file_is_one_file_in_the_panel_and_the_status_line() {
+    let dir = tempfile::tempdir().unwrap();
+    common::write_demo_files(dir.path(), &["walk_normal_001.bvh"]);
+    std::fs::write(dir.path().join("corrupt.bvh"), "HIERARCHY\nROOT Hips\n").unwrap();
+    let harness = harness_at(Source::Path(dir.path().to_path_buf()), [1500.0, 950.0]);
+    harness.get_by_label("1 file failed to load");
+    let status = harness.state().status();
+    assert!(status.contains("; 1 file failed"), "{status}");
+    assert!(!status.contains("files failed"), "{status}");
+}
+
+#[test]
+fn the_status_line_says_a_new_search_runs_until_its_results_arrive() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .click();
+    settle(&mut harness);
+    let first = harness.state().status().to_string();
+    assert!(first.starts_with("10 matches in "), "{first}");
+    // Again: from the frame the run starts until its answer, the line says it is searching.
+    harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .click();
+    let started = Instant::now();
+    let mut seen = Vec::new();
+    while {
+        harness.step();
+        let status = harness.state().status().to_string();
+        if seen.last() != Some(&status) {
+            seen.push(status);
+        }
+        harness.state().is_busy()
+    } {
+        assert!(started.elapsed() < Duration::from_secs(60));
+    }
+    let searching = "Searching for frames 0..109 of bow_big_001.bvh…";
+    assert!(seen.iter().any(|s| s == searching), "{seen:?}");
+    assert!(
+        !seen.contains(&first),
+        "the old count never shows during the run: {seen:?}"
+    );
+    assert!(
+        seen.last().unwrap().starts_with("10 matches in "),
+        "{seen:?}"
+    );
+}

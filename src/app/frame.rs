@@ -87,6 +87,7 @@ impl Explorer {
         if self.search.update(self.library.as_ref(), &ctx) {
             self.results_arrived();
         }
+        self.announce_search(&ctx);
         self.keyboard(&ctx);
         self.dropped_files(&ctx);
         let now = ctx.input(|i| i.time);
@@ -129,8 +130,35 @@ impl Explorer {
             }
         });
         self.search.debounce(now, &self.settings, &ctx);
+        self.announce_search(&ctx);
         if self.load_job.is_some() || self.search.is_busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// A run of the query was asked for since the status line last said so: it says so now
+    /// (until the results arrive), not the count of the last run.
+    fn announce_search(&mut self, ctx: &egui::Context) {
+        if self.search.requested() != self.announced_search {
+            self.announced_search = self.search.requested();
+            self.status = self.searching_status();
+            // Drawn by the next frame (the top bar of this one is drawn already).
+            ctx.request_repaint();
+        }
+    }
+
+    /// The status line while a run of the query is under way.
+    fn searching_status(&self) -> String {
+        let name = self
+            .search
+            .query
+            .and_then(|q| Some((self.library.as_ref()?.clips.info(q.motion)?.name.clone(), q)));
+        match name {
+            Some((name, q)) => format!(
+                "Searching for frames {}..{} of {name}…",
+                q.frames.0, q.frames.1
+            ),
+            None => "Searching…".into(),
         }
     }
 
@@ -192,6 +220,10 @@ impl Explorer {
         let Some(library) = &self.library else {
             return;
         };
+        if let Some(empty) = library.empty_message() {
+            ui.label(empty);
+            return;
+        }
         let Some(motion) = self.selected.filter(|&i| i < library.clips.len()) else {
             ui.label("Select a motion in the library.");
             return;

@@ -98,19 +98,22 @@ fn failures(ui: &mut Ui, library: &Loaded) {
     if library.failures.is_empty() {
         return;
     }
-    egui::CollapsingHeader::new(format!("{} files failed to load", library.failures.len()))
-        .default_open(true)
-        .show(ui, |ui| {
-            for failure in &library.failures {
-                let name = failure.file.file_name().map_or_else(
-                    || failure.file.display().to_string(),
-                    |n| n.to_string_lossy().to_string(),
-                );
-                ui.colored_label(ui.visuals().error_fg_color, name)
-                    .on_hover_text(failure.file.display().to_string());
-                ui.label(failure.error.to_string());
-            }
-        });
+    egui::CollapsingHeader::new(format!(
+        "{} failed to load",
+        super::loaded::files(library.failures.len())
+    ))
+    .default_open(true)
+    .show(ui, |ui| {
+        for failure in &library.failures {
+            let name = failure.file.file_name().map_or_else(
+                || failure.file.display().to_string(),
+                |n| n.to_string_lossy().to_string(),
+            );
+            ui.colored_label(ui.visuals().error_fg_color, name)
+                .on_hover_text(failure.file.display().to_string());
+            ui.label(failure.error.to_string());
+        }
+    });
 }
 
 /// The motions `shown`, one row each; returns the one clicked.

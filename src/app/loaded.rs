@@ -77,10 +77,13 @@ impl Loaded {
 
     /// The status line after opening: how many motions, failures, and the index's use.
     pub fn summary(&self) -> String {
+        if let Some(empty) = self.empty_message() {
+            return empty;
+        }
         let failed = if self.failures.is_empty() {
             String::new()
         } else {
-            format!("; {} files failed", self.failures.len())
+            format!("; {} failed", files(self.failures.len()))
         };
         let index = match &self.report {
             Some(r) => format!(
@@ -101,6 +104,22 @@ impl Loaded {
             self.source.describe()
         )
     }
+
+    /// What there is to say about a library without motions (None: it has some).
+    pub fn empty_message(&self) -> Option<String> {
+        if !self.clips.is_empty() {
+            return None;
+        }
+        let place = self.source.describe();
+        Some(if self.failures.is_empty() {
+            format!("Nothing to show: no .bvh/.amc files found in {place}.")
+        } else {
+            format!(
+                "Nothing to show: {} in {place} failed to load (listed in the library panel).",
+                files(self.failures.len())
+            )
+        })
+    }
 }
 
 /// The curve whose values span the widest range (the most telling one to show first).
@@ -117,4 +136,13 @@ pub fn most_varying_curve(curves: &BoneAngleCurves) -> usize {
         })
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(0, |(k, _)| k)
+}
+
+/// "1 file", "2 files".
+pub fn files(n: usize) -> String {
+    if n == 1 {
+        "1 file".into()
+    } else {
+        format!("{n} files")
+    }
 }

@@ -99,6 +99,8 @@ pub struct Explorer {
     status: String,
     /// Where libraries' feature indexes live (None: folders are parsed in full at every open).
     cache: Option<FeatureCache>,
+    /// The runs of the query the status line has announced.
+    announced_search: u64,
 }
 
 /// Reading the state (tests and the shell).
@@ -260,6 +262,7 @@ impl Explorer {
             dialog: None,
             status: String::new(),
             cache: None,
+            announced_search: 0,
         }
     }
 

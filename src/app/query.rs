@@ -28,6 +28,8 @@ pub struct Search {
     p1: Option<P1>,
     /// When the parameters last changed (the query re-runs after [`DEBOUNCE_SECS`]).
     changed_at: Option<f64>,
+    /// How many runs have been asked for (the status line says when a new one is).
+    requested: u64,
 }
 
 impl Search {
@@ -41,8 +43,14 @@ impl Search {
             include_self: self.include_self,
             job: self.job.take(),
             index: index.map(Arc::new),
+            requested: self.requested,
             ..Self::default()
         };
+    }
+
+    /// How many runs have been asked for so far.
+    pub fn requested(&self) -> u64 {
+        self.requested
     }
 
     pub fn job(&self) -> Option<&QueryJob> {
@@ -78,6 +86,7 @@ impl Search {
             job.cancel();
         }
         self.next = Some((query, settings.clone()));
+        self.requested += 1;
     }
 
     /// Cancels the running query (its partial result still arrives, marked cancelled).
