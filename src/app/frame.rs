@@ -115,7 +115,7 @@ impl Explorer {
             });
         egui::Panel::right("query panel")
             .resizable(true)
-            .default_size(440.0f32.min(width * 0.34))
+            .default_size(520.0f32.min(width * 0.34))
             .max_size((width * 0.34).max(200.0))
             .show(ui, |ui| self.query_panel(ui, now));
         egui::CentralPanel::default().show(ui, |ui| {
