@@ -505,3 +505,36 @@ fn the_status_line_says_a_new_search_runs_until_its_results_arrive() {
         "{seen:?}"
     );
 }
+
+#[test]
+fn a_screenshot_is_saved_as_an_rgb_png_of_the_window_pixels() {
+    let pixels = vec![
+        egui::Color32::from_rgb(255, 0, 0),
+        egui::Color32::from_rgb(0, 255, 0),
+        egui::Color32::from_rgb(0, 0, 255),
+        egui::Color32::from_rgb(10, 20, 30),
+        egui::Color32::WHITE,
+        egui::Color32::BLACK,
+    ];
+    let image = egui::ColorImage::new([3, 2], pixels);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("shot.png");
+    mocurve::app::script::save_png(&path, &image).unwrap();
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buffer).unwrap();
+    assert_eq!((info.width, info.height), (3, 2));
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    assert_eq!(
+        &buffer[..info.buffer_size()],
+        &[
+            255, 0, 0, 0, 255, 0, 0, 0, 255, 10, 20, 30, 255, 255, 255, 0, 0, 0
+        ]
+    );
+    // A folder that does not exist: an error naming the file (exit 3 in the binary).
+    let error =
+        mocurve::app::script::save_png(&dir.path().join("no/such/shot.png"), &image).unwrap_err();
+    assert!(error.to_string().contains("shot.png"), "{error}");
+    assert_eq!(error.exit_code(), mocurve::cli::EXIT_IO);
+}
