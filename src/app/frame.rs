@@ -87,6 +87,7 @@ impl Explorer {
         if self.search.update(self.library.as_ref(), &ctx) {
             self.results_arrived();
         }
+        self.announce_search(&ctx);
         self.keyboard(&ctx);
         self.dropped_files(&ctx);
         let now = ctx.input(|i| i.time);
@@ -98,9 +99,13 @@ impl Explorer {
             }
         }
         self.top_bar(ui);
+        // Side panels at most a fifth and a third of the window, so the centre keeps nearly
+        // half of a small one (800 x 600: 160 + 272 of 800 points), also after a shrink.
+        let width = ui.available_width();
         egui::Panel::left("library panel")
             .resizable(true)
-            .default_size(290.0)
+            .default_size(290.0f32.min(width * 0.2))
+            .max_size((width * 0.2).max(120.0))
             .show(ui, |ui| {
                 let load = self.load_job.as_ref();
                 let library = self.library.as_ref();
@@ -110,7 +115,8 @@ impl Explorer {
             });
         egui::Panel::right("query panel")
             .resizable(true)
-            .default_size(400.0)
+            .default_size(520.0f32.min(width * 0.34))
+            .max_size((width * 0.34).max(200.0))
             .show(ui, |ui| self.query_panel(ui, now));
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
@@ -124,8 +130,35 @@ impl Explorer {
             }
         });
         self.search.debounce(now, &self.settings, &ctx);
+        self.announce_search(&ctx);
         if self.load_job.is_some() || self.search.is_busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// A run of the query was asked for since the status line last said so: it says so now
+    /// (until the results arrive), not the count of the last run.
+    fn announce_search(&mut self, ctx: &egui::Context) {
+        if self.search.requested() != self.announced_search {
+            self.announced_search = self.search.requested();
+            self.status = self.searching_status();
+            // Drawn by the next frame (the top bar of this one is drawn already).
+            ctx.request_repaint();
+        }
+    }
+
+    /// The status line while a run of the query is under way.
+    fn searching_status(&self) -> String {
+        let name = self
+            .search
+            .query
+            .and_then(|q| Some((self.library.as_ref()?.clips.info(q.motion)?.name.clone(), q)));
+        match name {
+            Some((name, q)) => format!(
+                "Searching for frames {}..{} of {name}…",
+                q.frames.0, q.frames.1
+            ),
+            None => "Searching…".into(),
         }
     }
 
@@ -135,8 +168,10 @@ impl Explorer {
         egui::ScrollArea::vertical()
             .id_salt("query panel scroll")
             .show(ui, |ui| {
+                // Folded at first in a small window, so the query and its matches show.
+                let roomy = ui.ctx().content_rect().height() >= 800.0;
                 egui::CollapsingHeader::new("Parameters")
-                    .default_open(true)
+                    .default_open(roomy)
                     .show(ui, |ui| {
                         if self.params_panel.ui(ui, &mut self.settings) {
                             self.parameters_changed(now);
@@ -185,6 +220,10 @@ impl Explorer {
         let Some(library) = &self.library else {
             return;
         };
+        if let Some(empty) = library.empty_message() {
+            ui.label(empty);
+            return;
+        }
         let Some(motion) = self.selected.filter(|&i| i < library.clips.len()) else {
             ui.label("Select a motion in the library.");
             return;
@@ -261,5 +300,15 @@ impl Explorer {
                 self.dialog = Some(DialogRequest::Export(format));
             }
         }
+        ui.separator();
+        if ui.button("Quit  (Ctrl+Q)").clicked() {
+            self.quit(ui.ctx());
+        }
+    }
+
+    /// Closes the window through eframe, which saves the settings first (as closing it does).
+    /// Ctrl+Q does the same: egui's default quit shortcut sends the same command.
+    pub fn quit(&mut self, ctx: &egui::Context) {
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
     }
 }

@@ -12,6 +12,7 @@
 pub mod clips;
 pub mod compare_panel;
 pub mod comparison;
+pub mod dialogs;
 pub mod export;
 mod frame;
 pub mod jobs;
@@ -21,6 +22,7 @@ pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
 pub mod query;
+pub mod script;
 mod shell;
 pub mod skeleton_view;
 
@@ -37,7 +39,7 @@ use motion_panel::{Band, MotionPanel, Player};
 use params_panel::ParamsPanel;
 pub use params_panel::Settings;
 use query::Search;
-pub use shell::run;
+pub use shell::{RunOptions, load_settings, run, save_settings, start_source};
 use skeleton_view::Camera;
 
 /// How long the parameters must rest before the query re-runs, seconds.
@@ -97,6 +99,8 @@ pub struct Explorer {
     status: String,
     /// Where libraries' feature indexes live (None: folders are parsed in full at every open).
     cache: Option<FeatureCache>,
+    /// The runs of the query the status line has announced.
+    announced_search: u64,
 }
 
 /// Reading the state (tests and the shell).
@@ -258,6 +262,7 @@ impl Explorer {
             dialog: None,
             status: String::new(),
             cache: None,
+            announced_search: 0,
         }
     }
 

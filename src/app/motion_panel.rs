@@ -48,7 +48,11 @@ impl Player {
 
 /// The transport row: play/pause, scrubber, speed.
 pub fn transport(ui: &mut Ui, player: &mut Player, frames: usize) {
+    // The sliders share what the button and their labels leave, so the row never grows wider
+    // than the view (a wider row would widen the plot below it under the side panel).
+    let slider = ((ui.available_width() - 280.0) / 2.0).clamp(40.0, 220.0);
     ui.horizontal(|ui| {
+        ui.spacing_mut().slider_width = slider;
         let label = if player.playing { "Pause" } else { "Play" };
         if ui
             .button(label)
@@ -219,7 +223,10 @@ impl MotionPanel {
                 action = Some(MotionAction::UseAsQuery);
             }
         });
-        let side = (ui.available_height() * 0.42).clamp(160.0, 420.0);
+        // The skeleton's square leaves room for the curve toggles beside it.
+        let side = (ui.available_height() * 0.42)
+            .min(ui.available_width() - 215.0)
+            .clamp(100.0, 420.0);
         ui.horizontal(|ui| {
             skeleton_view::show(ui, &clip, cx.player.frame, cx.camera, Vec2::splat(side));
             ui.vertical(|ui| self.curve_controls(ui, curves.names()));
@@ -244,10 +251,11 @@ impl MotionPanel {
                     }
                 }
             });
-        ui.checkbox(&mut self.show_envelope, "envelope and simplified curve")
+        ui.checkbox(&mut self.show_envelope, "envelope and simplifications")
             .on_hover_text(
                 "The band U/L of radius r around one curve at the working length, \
-                 and its Lowe simplification (dashed)",
+                 its Lowe simplification (grey, dashed) and the envelope's simplified \
+                 U'/L' (dashed, the curve's colour)",
             );
         egui::ComboBox::from_label("of curve")
             .selected_text(names.get(self.focus).map_or("", String::as_str))
@@ -418,4 +426,23 @@ fn envelope_items(plot: &mut egui_plot::PlotUi<'_>, f: &CurveFeatures, focus: us
             .style(egui_plot::LineStyle::dashed_loose())
             .width(1.5),
     );
+    // The envelope's own simplifications U'/L' (SPEC §6, the modified Lowe), which the bound
+    // LB_Keogh_Lowe compares candidates with.
+    for (name, side) in [
+        ("simplified envelope U'", &f.lowe.upper),
+        ("simplified envelope L'", &f.lowe.lower),
+    ] {
+        let points: PlotPoints = side
+            .t
+            .iter()
+            .zip(&side.p)
+            .map(|(&t, &p)| [t * to_frame(1), p])
+            .collect();
+        plot.add(
+            Line::new(name, points)
+                .color(color.gamma_multiply(0.8))
+                .style(egui_plot::LineStyle::dashed_dense())
+                .width(1.2),
+        );
+    }
 }
