@@ -538,3 +538,31 @@ fn a_screenshot_is_saved_as_an_rgb_png_of_the_window_pixels() {
     assert!(error.to_string().contains("shot.png"), "{error}");
     assert_eq!(error.exit_code(), mocurve::cli::EXIT_IO);
 }
+
+#[test]
+fn view_performance_shows_the_frame_times_and_what_runs_in_the_background() {
+    let mut harness = Harness::builder()
+        .with_size([1500.0, 950.0])
+        .build_ui_state(
+            |ui, app: &mut Explorer| app.ui(ui),
+            Explorer::new(Source::Demo, Settings::default()),
+        );
+    // Before its first frame the explorer has the demo library to load.
+    assert_eq!(harness.state().background(), "loading the library");
+    let started = Instant::now();
+    while harness.state().is_busy() {
+        harness.step();
+        assert!(started.elapsed() < Duration::from_secs(60), "never settled");
+    }
+    assert_eq!(harness.state().background(), "idle");
+    harness.get_by_label("View").click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::CheckBox, "Performance")
+        .click();
+    harness.run_steps(4);
+    harness.get_by_label_contains("frame time over the last 5 s");
+    harness.get_by_label_contains(" ms, median ");
+    harness.get_by_label_contains(" ms, worst ");
+    harness.get_by_label_contains("background: idle");
+}

@@ -77,6 +77,41 @@ impl Explorer {
 
     /// Draws the whole explorer into `ui` and does the frame's work.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let started = std::time::Instant::now();
+        self.frame(ui);
+        let ctx = ui.ctx().clone();
+        let jobs = self.background();
+        self.performance.ui(&ctx, &jobs);
+        let now = ctx.input(|i| i.time);
+        self.performance
+            .record(now, started.elapsed().as_secs_f64() * 1e3);
+    }
+
+    /// What the background jobs are doing, in a few words.
+    pub fn background(&self) -> String {
+        let mut doing = Vec::new();
+        if self.load_job.is_some() || self.pending_open.is_some() {
+            doing.push("loading the library");
+        }
+        if self.search.is_busy() {
+            doing.push("searching");
+        }
+        if self.view == View::Comparison
+            && self
+                .compare_panel
+                .is_pending(self.comparison_key().as_ref())
+        {
+            doing.push("computing the comparison");
+        }
+        if doing.is_empty() {
+            "idle".into()
+        } else {
+            doing.join(", ")
+        }
+    }
+
+    /// The frame's work and layout.
+    fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         if self.load_job.is_none()
             && let Some(source) = self.pending_open.take()
@@ -271,6 +306,9 @@ impl Explorer {
         egui::Panel::top("top bar").show(ui, |ui| {
             egui::MenuBar::new().ui(ui, |ui| {
                 ui.menu_button("File", |ui| self.file_menu(ui));
+                ui.menu_button("View", |ui| {
+                    ui.checkbox(&mut self.performance.open, "Performance");
+                });
                 ui.separator();
                 ui.label(&self.status);
             });

@@ -21,6 +21,7 @@ pub mod loaded;
 pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
+pub mod performance;
 pub mod query;
 pub mod script;
 mod shell;
@@ -101,6 +102,8 @@ pub struct Explorer {
     cache: Option<FeatureCache>,
     /// The runs of the query the status line has announced.
     announced_search: u64,
+    /// View › Performance.
+    performance: performance::FrameTimes,
 }
 
 /// Reading the state (tests and the shell).
@@ -263,6 +266,7 @@ impl Explorer {
             status: String::new(),
             cache: None,
             announced_search: 0,
+            performance: performance::FrameTimes::default(),
         }
     }
 
