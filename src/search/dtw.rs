@@ -25,11 +25,9 @@ pub fn cdtw(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) 
     }
 }
 
-/// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` is a lower
-/// bound of the cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` the
-/// same for columns j.. of b; both have m + 1 entries, the last 0. A cell (i, j) abandons
-/// when D(i, j) + max(rows[i+1], cols[j+1]) exceeds the threshold, long before D alone does.
-/// Used by [`cdtw_sum`].
+/// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` bounds the
+/// cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` columns j.. of b;
+/// m + 1 entries each, the last 0. [`cdtw_sum`] abandons on D(i, j) + max(rows[i+1], cols[j+1]).
 #[derive(Debug, Clone, Copy)]
 pub struct Tails<'a> {
     pub rows: &'a [f64],
@@ -58,7 +56,6 @@ fn local<const C: u8>(d: f64, time: f64) -> f64 {
 /// expression as [`cdtw_rows`] (c + min(min(diag, up), left)), so results are identical.
 /// A path visits at least one of any two consecutive anti-diagonals, so it abandons once two
 /// in a row exceed the threshold.
-#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
 fn diagonal<const C: u8>(a: &[f64], b: &[f64], r: usize, abandon_above: f64) -> f64 {
     let m = a.len().min(b.len());
     if m == 0 {
@@ -100,7 +97,7 @@ thread_local! {
     clippy::too_many_arguments,
     reason = "the kernel's buffers, passed apart for the borrow checker"
 )]
-#[inline(always)]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
 fn diagonal_in<const C: u8>(
     a: &[f64],
     b: &[f64],
@@ -472,9 +469,8 @@ pub fn dependent_cdtw(
 /// lower bounds passes `abandon_above`. Curve k's partial bound after anti-diagonal s is the
 /// smaller of its last two anti-diagonals' min of D(i,j) + max(rows[i+1], cols[j+1]), since its
 /// path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
-/// candidate as soon as its total is known to lose, instead of after its first curves have run
-/// to the end. Each curve's cells are computed as [`cdtw`] computes them, and the curves are
-/// summed in order, so a completed result equals the sum of [`cdtw`]s.
+/// candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
+/// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
 pub fn cdtw_sum(
     pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
     r: usize,
@@ -519,7 +515,7 @@ fn curve_by_curve<const C: u8>(
     (total <= abandon_above).then_some(total)
 }
 
-#[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
 fn lockstep<const C: u8>(
     pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
     r: usize,
@@ -595,6 +591,9 @@ fn lockstep<const C: u8>(
     }
     (total <= abandon_above).then_some(total)
 }
+
+mod lanes;
+pub use lanes::{WIDE, cdtw_wide};
 
 #[cfg(test)]
 mod tests;

@@ -1,10 +1,10 @@
-//! Brute force (SPEC §8's reference): every candidate's full distance, `LANES` candidates at a
-//! time through the batched cDTW kernel, on several threads.
+//! Brute force (SPEC §8's reference): every candidate's full distance, `WIDE` candidates at a
+//! time through the wide cDTW kernel (one candidate per vector lane), on several threads.
 
 use super::best::Best;
 use super::setup::Setup;
 use super::{Match, Outcome, ScanSink, Stage, thread_count};
-use crate::search::dtw::{LANES, cdtw_lanes};
+use crate::search::dtw::{WIDE, cdtw_wide};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -18,7 +18,7 @@ pub(super) fn brute_force(
     sink: &dyn ScanSink,
 ) -> bool {
     let done = AtomicUsize::new(0);
-    let chunks: Vec<&[usize]> = candidates.chunks(LANES).collect();
+    let chunks: Vec<&[usize]> = candidates.chunks(WIDE).collect();
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<(usize, f64)>> = Mutex::new(Vec::with_capacity(candidates.len()));
     std::thread::scope(|s| {
@@ -67,13 +67,15 @@ pub(super) fn brute_force(
     cancel.load(Ordering::Relaxed)
 }
 
-/// The distances of up to `LANES` candidates: a full chunk of independent cDTWs through
-/// [`cdtw_lanes`] curve by curve, otherwise (dependent DTW, or the last, short chunk) one
-/// candidate at a time. Both compute every cell alike, so the totals do not depend on which.
-fn chunk_distances(setup: &Setup<'_>, chunk: &[usize]) -> [f64; LANES] {
+/// The distances of up to `WIDE` candidates: independent cDTWs through [`cdtw_wide`] curve by
+/// curve (a short last chunk fills its spare lanes with its first candidate, whose extra
+/// results are dropped), dependent DTW one candidate at a time. [`cdtw_wide`] computes every
+/// cell as the single-pair kernel does and the curves are summed in the same order, so the
+/// totals do not depend on the kernel.
+fn chunk_distances(setup: &Setup<'_>, chunk: &[usize]) -> [f64; WIDE] {
     let motions = &setup.index.motions;
-    let mut totals = [0.0; LANES];
-    if setup.options.dependent || chunk.len() < LANES {
+    let mut totals = [0.0; WIDE];
+    if setup.options.dependent || chunk.is_empty() {
         for (lane, &c) in chunk.iter().enumerate() {
             if let Some(d) = motions
                 .get(c)
@@ -86,14 +88,21 @@ fn chunk_distances(setup: &Setup<'_>, chunk: &[usize]) -> [f64; LANES] {
     }
     for (curve, q) in setup.query.curves.iter().enumerate() {
         let w = setup.weight(curve);
-        let lanes: [&[f64]; LANES] = std::array::from_fn(|l| {
+        let lanes: [&[f64]; WIDE] = std::array::from_fn(|l| {
             chunk
                 .get(l)
+                .or(chunk.first())
                 .and_then(|&c| motions.get(c))
                 .and_then(|f| f.curves.get(curve))
                 .map_or(&[][..], |cf| cf.values.as_slice())
         });
-        let d = cdtw_lanes(&q.values, lanes, setup.band, setup.options.cost);
+        let d = cdtw_wide(
+            &q.values,
+            lanes,
+            setup.band,
+            setup.options.cost,
+            [f64::INFINITY; WIDE],
+        );
         for (t, dk) in totals.iter_mut().zip(d) {
             *t += w * dk;
         }

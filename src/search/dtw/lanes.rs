@@ -1,0 +1,186 @@
+//! cDTW of one curve against `WIDE` candidates at once (SPEC §3), the candidates in the lanes
+//! of one vector: anti-diagonal by anti-diagonal, so no cell waits on another of its
+//! anti-diagonal, and each cell is one vector of `WIDE` candidates' cells. The query's value
+//! and the time term are the same in every lane (one broadcast each); the candidates are
+//! stored transposed and reversed, so a cell's eight values are one contiguous load.
+//! Run-time dispatch (AVX-512, AVX2, SSE4.2, scalar) by `multiversion`; no `unsafe`.
+//!
+//! Every lane computes each cell with the expression of [`super::cdtw`]'s anti-diagonal
+//! kernel (c + min(min(diag, up), left), the local cost alike), so a finished lane equals
+//! [`super::cdtw`] bit for bit. Each lane abandons against its own threshold (SPEC §8's early
+//! abandoning): once the smallest D(i, j) + tail on two consecutive anti-diagonals exceeds it,
+//! since every path crosses one of any two consecutive anti-diagonals and costs are never
+//! negative. The kernel stops as soon as every lane has finished or abandoned.
+
+use super::{fmin, local};
+use crate::search::params::CostMode;
+
+/// Lanes of the wide kernel: one AVX-512 vector of f64.
+pub const WIDE: usize = 8;
+
+type V = [f64; WIDE];
+
+const INF: V = [f64::INFINITY; WIDE];
+
+/// Buffers reused by one thread's successive wide cDTWs.
+#[derive(Default)]
+struct Scratch {
+    rev: Vec<V>,
+    d2: Vec<V>,
+    d1: Vec<V>,
+    d0: Vec<V>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// cDTW of `a` against each of `others` with band radius `r`. Lane l is abandoned (infinity)
+/// only if its distance is above `abandon_above[l]`; a lane not abandoned is exact, whatever
+/// its threshold. Infinite thresholds never abandon. `m` is the shortest length, and every
+/// curve is read up to it.
+pub fn cdtw_wide(
+    a: &[f64],
+    others: [&[f64]; WIDE],
+    r: usize,
+    cost: CostMode,
+    abandon_above: V,
+) -> V {
+    match cost {
+        CostMode::Paper => wide::<1>(a, others, r, abandon_above),
+        CostMode::Abs => wide::<0>(a, others, r, abandon_above),
+        CostMode::Squared => wide::<2>(a, others, r, abandon_above),
+    }
+}
+
+/// Prepares the buffers (a thread's, reused) and runs the kernel. The kernel is a separate
+/// multiversioned function because a closure (the thread-local's) would be compiled without
+/// the caller's target features.
+fn wide<const C: u8>(a: &[f64], others: [&[f64]; WIDE], r: usize, abandon_above: V) -> V {
+    let m = others.iter().fold(a.len(), |n, o| n.min(o.len()));
+    if m == 0 {
+        return [0.0; WIDE];
+    }
+    SCRATCH.with(|cell| {
+        let mut scratch = cell.borrow_mut();
+        let Scratch { rev, d2, d1, d0 } = &mut *scratch;
+        // rev[m - 1 - j] holds the lanes' values at j, so b[s - i] runs forward with i.
+        rev.clear();
+        rev.extend((0..m).rev().map(|j| std::array::from_fn(|l| others[l][j])));
+        for buffer in [&mut *d2, &mut *d1, &mut *d0] {
+            buffer.clear();
+            buffer.resize(m + 2, INF);
+        }
+        wide_in::<C>(&a[..m], rev, r.min(m - 1), abandon_above, [d2, d1, d0])
+    })
+}
+
+/// The kernel proper, on prepared buffers (cell i of an anti-diagonal at index i + 1, the
+/// ends infinite).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx2+avx+fma",
+    "x86_64+avx2+avx+fma",
+    "x86_64+sse4.2"
+))]
+fn wide_in<const C: u8>(
+    a: &[f64],
+    rev: &[V],
+    r: usize,
+    abandon_above: V,
+    [d2, d1, d0]: [&mut Vec<V>; 3],
+) -> V {
+    let m = a.len();
+    let checking = abandon_above.iter().any(|t| t.is_finite());
+    let mut alive = [true; WIDE];
+    let mut previous_min: V = std::array::from_fn(|l| local::<C>(a[0] - rev[m - 1][l], 0.0));
+    d1[1] = previous_min;
+    if m == 1 {
+        return finish(d1[1], abandon_above);
+    }
+    for s in 1..=2 * (m - 1) {
+        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+        let hi = s.min(m - 1).min((s + r) / 2);
+        let row_min = cells::<C>(a, rev, s, lo, hi, d2, d1, d0, checking);
+        d0[lo] = INF;
+        d0[hi + 2] = INF;
+        if checking {
+            let mut any = false;
+            for l in 0..WIDE {
+                let dead = row_min[l] > abandon_above[l] && previous_min[l] > abandon_above[l];
+                alive[l] &= !dead;
+                any |= alive[l];
+            }
+            if !any {
+                return INF;
+            }
+        }
+        previous_min = row_min;
+        std::mem::swap(d2, d1);
+        std::mem::swap(d1, d0);
+    }
+    std::array::from_fn(|l| if alive[l] { d1[m][l] } else { f64::INFINITY })
+}
+
+/// The result for m = 1: the single cell, or infinity above the threshold.
+fn finish(d: V, abandon_above: V) -> V {
+    std::array::from_fn(|l| {
+        if d[l] > abandon_above[l] {
+            f64::INFINITY
+        } else {
+            d[l]
+        }
+    })
+}
+
+/// The cells lo..=hi of anti-diagonal `s` into `d0`, from `d1` (s - 1) and `d2` (s - 2);
+/// returns each lane's smallest cell when `checking` (infinity otherwise).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the kernel's buffers, passed apart for the borrow checker"
+)]
+#[inline(always)]
+fn cells<const C: u8>(
+    a: &[f64],
+    rev: &[V],
+    s: usize,
+    lo: usize,
+    hi: usize,
+    d2: &[V],
+    d1: &[V],
+    d0: &mut [V],
+    checking: bool,
+) -> V {
+    let m = a.len();
+    let n = hi + 1 - lo;
+    let out = &mut d0[lo + 1..lo + 1 + n];
+    let up = &d1[lo..lo + n];
+    let left = &d1[lo + 1..lo + 1 + n];
+    let diag = &d2[lo..lo + n];
+    let ai = &a[lo..lo + n];
+    let start = m - 1 - (s - lo);
+    let bj = &rev[start..start + n];
+    let mut row_min = INF;
+    for (k, (((((o, u), l), dg), &x), y)) in out
+        .iter_mut()
+        .zip(up)
+        .zip(left)
+        .zip(diag)
+        .zip(ai)
+        .zip(bj)
+        .enumerate()
+    {
+        // |i - j| = |2i - s|.
+        let time = (2 * (lo + k)).abs_diff(s) as f64;
+        let mut v = [0.0; WIDE];
+        for lane in 0..WIDE {
+            v[lane] = local::<C>(x - y[lane], time) + fmin(fmin(dg[lane], u[lane]), l[lane]);
+        }
+        if checking {
+            for lane in 0..WIDE {
+                row_min[lane] = fmin(row_min[lane], v[lane]);
+            }
+        }
+        *o = v;
+    }
+    row_min
+}
