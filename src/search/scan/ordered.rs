@@ -15,6 +15,13 @@ use crate::search::index::MotionFeatures;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+mod wide;
+
+/// The visits go through the wide kernel when at least this share of the candidates is left
+/// to visit after the first pass (the per-query plan, from what the first pass measured: the
+/// bounds prune little, so lanes of full cDTWs beat one early-abandoning cDTW at a time).
+const WIDE_VISITS_SHARE: f64 = 0.25;
+
 /// Candidates per block of the first pass, at most.
 const FIRST_PASS_BLOCK: usize = 2048;
 
@@ -78,6 +85,9 @@ pub(super) fn ordered_scan(
         cursor: AtomicUsize::new(0),
         stop: AtomicBool::new(false),
         visited: AtomicUsize::new(0),
+        wide: !setup.options.dependent
+            && order.len() >= crate::search::dtw::WIDE
+            && order.len() as f64 >= WIDE_VISITS_SHARE * candidates.len() as f64,
     };
     let decided = visits.run();
     let was_cancelled = cancel.load(Ordering::Relaxed)
@@ -283,6 +293,8 @@ struct Visits<'s, 'a> {
     /// Set once the next bound in order prunes: so does every later one.
     stop: AtomicBool,
     visited: AtomicUsize,
+    /// Visit through the wide kernel ([`Visits::worker_wide`]).
+    wide: bool,
 }
 
 impl Visits<'_, '_> {
@@ -293,7 +305,11 @@ impl Visits<'_, '_> {
         std::thread::scope(|s| {
             for _ in 0..threads {
                 s.spawn(|| {
-                    let local = self.worker();
+                    let local = if self.wide {
+                        self.worker_wide()
+                    } else {
+                        self.worker()
+                    };
                     if let Ok(mut all) = decided.lock() {
                         all.extend(local);
                     }
