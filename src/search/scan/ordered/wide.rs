@@ -77,7 +77,10 @@ impl<'s> Visits<'s, '_> {
         let threshold = self.best.threshold();
         if batch.len() < WIDE {
             for (c, candidate, lower, _) in batch.drain(..) {
-                local.push((c, decide(self.setup, self.best, c, candidate, lower, threshold)));
+                local.push((
+                    c,
+                    decide(self.setup, self.best, c, candidate, lower, threshold),
+                ));
             }
             return;
         }
