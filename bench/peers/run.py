@@ -84,7 +84,7 @@ def main():
           f"{len(peer)} queries, {os.cpu_count()} cores")
     print(f"answers equal (mocurve cascade, mocurve brute force, dtaidistance): {same} of {len(peer)}")
     print(f"mocurve cascade (exact):              {ours_s * 1e3:9.3f} ms per query (median)")
-    print(f"mocurve brute force (4-lane cDTW):    {brute_s * 1e3:9.3f} ms per query (median)")
+    print(f"mocurve brute force (8-lane cDTW):    {brute_s * 1e3:9.3f} ms per query (median)")
     print(f"dtaidistance (C, OpenMP, matrix row): {peer_s * 1e3:9.3f} ms per query (median)")
     print(f"ratio dtaidistance / mocurve cascade: {peer_s / ours_s:9.1f}x")
     print(f"ratio dtaidistance / mocurve brute:   {peer_s / brute_s:9.1f}x")

@@ -1,0 +1,29 @@
+#!/bin/bash
+# mocurve beside the UCR-style numba peer (../shared/peers/ucr_numba.py) on the same curves:
+# exports SPEC §9's clip or §9 set, then for each length and cost runs, block by block (so the
+# tools alternate and see the same machine load): mocurve cascade on 1 thread, the peer on 1
+# thread, mocurve brute force on 1 thread, mocurve cascade on 2 threads; prints one row of
+# medians (ms per query) per block with the peer's ratio to the 1-thread cascade.
+# Usage: bench/peers/ucr.sh MOCURVE DATA PEER [SET [QUERIES [LENGTHS...]]]
+#   e.g. bench/peers/ucr.sh target/release/mocurve ../shared/mocap/bandai1 \
+#        ../shared/peers/ucr_numba.py clip 50 128 256 512 1024
+set -euo pipefail
+B=$1; DATA=$2; PEER=$3; SET=${4:-clip}; Q=${5:-50}; shift $(( $# < 5 ? $# : 5 ))
+LENGTHS=${*:-128 256 512 1024}
+TMP=$(mktemp -d); trap 'rm -rf "$TMP"' EXIT
+median() { python3 -c "import json,sys; print(f\"{1000*json.load(open(sys.argv[1]))['seconds_per_query_median']:.2f}\")" "$1"; }
+echo "| set | length | cost | cascade 1 thread | peer 1 thread | peer / cascade | brute force 1 thread | cascade 2 threads |"
+echo "|---|---:|---|---:|---:|---:|---:|---:|"
+for L in $LENGTHS; do
+  F=$TMP/$SET$L.npy
+  "$B" export-curves "$DATA" --set "$SET" --length "$L" --out "$F" > /dev/null
+  for cost in paper abs; do
+    "$B" knn "$F" --bound cascade --cost $cost --queries "$Q" --threads 1 > "$TMP/c1.json"
+    NUMBA_NUM_THREADS=1 python3 "$PEER" "$F" --queries "$Q" --cost $cost > "$TMP/peer.json"
+    "$B" knn "$F" --bound none --cost $cost --queries "$Q" --threads 1 > "$TMP/n1.json"
+    "$B" knn "$F" --bound cascade --cost $cost --queries "$Q" --threads 2 > "$TMP/c2.json"
+    c1=$(median "$TMP/c1.json"); p=$(median "$TMP/peer.json")
+    ratio=$(python3 -c "print(f'{$p/$c1:.1f}x')")
+    echo "| $SET | $L | $cost | $c1 | $p | $ratio | $(median "$TMP/n1.json") | $(median "$TMP/c2.json") |"
+  done
+done
