@@ -2,7 +2,8 @@
 //! take, the frames and the distance of each place ([`crate::search::subseq`]).
 
 use super::{
-    CacheArgs, CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json, query::parse_frames,
+    CacheArgs, CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json,
+    query::{parse_frames, same_file},
 };
 use crate::library::cache::FeatureCache;
 use crate::library::takes::{Segment, Timing, at_rate, read_segments, take_of, take_of_entry};
@@ -13,7 +14,7 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::collections::HashMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 /// How `find` decides: brute force over every window, or the exact pruned search.
@@ -414,13 +415,6 @@ fn most_overlapped(segments: &[Segment], start: usize, end: usize) -> Option<(St
         .filter(|(overlap, _)| *overlap > 0)
         .max_by_key(|(overlap, _)| *overlap)
         .map(|(overlap, s)| (s.label.clone(), overlap))
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
-    }
 }
 
 fn print_table(report: &FindReport, out: &mut dyn Write) -> std::io::Result<()> {

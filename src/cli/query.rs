@@ -151,7 +151,8 @@ pub fn parse_frames(text: &str) -> Result<(usize, usize), String> {
     ))
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+/// Whether two paths name the same file (compared canonical where they exist).
+pub(super) fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
