@@ -22,7 +22,7 @@ use super::{
     take_envelopes,
 };
 use crate::curve::Envelope;
-use crate::search::dtw::cdtw;
+use crate::search::dtw::{WIDE, cdtw, cdtw_wide};
 use crate::search::params::{CostMode, SearchError};
 use crate::search::scan::{NoSink, ScanSink};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -96,6 +96,10 @@ struct Search<'a> {
 struct Scratch {
     /// A lower bound of each curve's cDTW for the window at hand.
     bounds: Vec<f64>,
+    /// Windows that passed the bounds, waiting for their cDTW: (start, lower bound).
+    survivors: Vec<(usize, f64)>,
+    /// Their per-curve bounds, one run of `curves` each.
+    survivor_bounds: Vec<f64>,
 }
 
 impl<'a> Search<'a> {
@@ -189,9 +193,15 @@ impl<'a> Search<'a> {
                 break;
             }
             let end = (first + BLOCK).min(self.prepared.takes[take].windows(self.prepared.n));
+            scratch.survivors.clear();
+            scratch.survivor_bounds.clear();
             for start in first..end {
                 self.window(take, start, &mut stats, &mut scratch);
+                if scratch.survivors.len() == 4 * WIDE {
+                    self.batch(take, &mut stats, &mut scratch);
+                }
             }
+            self.batch(take, &mut stats, &mut scratch);
             progress(sink, &self.done, end - first, total);
         }
         stats
@@ -248,19 +258,69 @@ impl<'a> Search<'a> {
             stats.pruned_by_bound += 1;
             return;
         }
-        match self.curve_by_curve(take, start, limit, &scratch.bounds) {
-            Some(distance) => {
-                stats.full_dtw += 1;
-                let found = WindowMatch {
-                    take,
-                    start,
-                    distance,
-                    lower_bound,
-                };
-                self.threshold.record(p, found);
-            }
-            None => stats.abandoned += 1,
+        scratch.survivors.push((start, lower_bound));
+        scratch.survivor_bounds.extend_from_slice(&scratch.bounds);
+    }
+
+    /// The windows of `take` that passed the bounds ([`Scratch::survivors`]), eight at a time
+    /// through the wide cDTW kernel, curve after curve: each window's lane is abandoned once
+    /// what it has paid, plus the curves done, plus the bounds of the curves still to do,
+    /// passes the threshold. Curves are summed in order from 0, as brute force sums them, and
+    /// a lane that is not abandoned is exact, so a distance is the same number brute force has.
+    fn batch(&self, take: usize, stats: &mut FindStats, scratch: &mut Scratch) {
+        let p = self.prepared;
+        let (n, k) = (p.n, p.query.len());
+        let items = std::mem::take(&mut scratch.survivors);
+        if items.is_empty() {
+            return;
         }
+        let bounds = std::mem::take(&mut scratch.survivor_bounds);
+        let threshold = self.threshold.get();
+        let limit = threshold + 1e-9 * threshold.abs().max(1.0);
+        let curves = &p.takes[take].curves;
+        let mut paid = vec![0.0; items.len()];
+        let mut rest: Vec<f64> = bounds.chunks(k.max(1)).map(|b| b.iter().sum()).collect();
+        let mut alive: Vec<usize> = (0..items.len()).collect();
+        for (curve, q) in p.query.iter().enumerate() {
+            let mut still = Vec::with_capacity(alive.len());
+            for chunk in alive.chunks(WIDE) {
+                let first = items[chunk[0]].0;
+                let mut others: [&[f64]; WIDE] = [&curves[curve][first..first + n]; WIDE];
+                // Spare lanes: a negative threshold abandons them at once.
+                let mut budgets = [-1.0; WIDE];
+                for (lane, &i) in chunk.iter().enumerate() {
+                    let start = items[i].0;
+                    others[lane] = &curves[curve][start..start + n];
+                    rest[i] = (rest[i] - bounds[i * k + curve]).max(0.0);
+                    budgets[lane] = limit - paid[i] - rest[i] * (1.0 - 1e-12);
+                }
+                let d = cdtw_wide(q, others, p.band, p.options.cost, budgets);
+                for (lane, &i) in chunk.iter().enumerate() {
+                    if d[lane].is_finite() && paid[i] + d[lane] <= limit {
+                        paid[i] += d[lane];
+                        still.push(i);
+                    } else {
+                        stats.abandoned += 1;
+                    }
+                }
+            }
+            alive = still;
+        }
+        for i in alive {
+            stats.full_dtw += 1;
+            let (start, lower_bound) = items[i];
+            let found = WindowMatch {
+                take,
+                start,
+                distance: paid[i],
+                lower_bound,
+            };
+            self.threshold.record(p, found);
+        }
+        scratch.survivors = items;
+        scratch.survivors.clear();
+        scratch.survivor_bounds = bounds;
+        scratch.survivor_bounds.clear();
     }
 
     /// The window's distance, or None once it is sure to exceed `limit`: curve after curve,
