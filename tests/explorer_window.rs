@@ -566,3 +566,65 @@ fn view_performance_shows_the_frame_times_and_what_runs_in_the_background() {
     harness.get_by_label_contains(" ms, worst ");
     harness.get_by_label_contains("background: idle");
 }
+
+/// Opening ../shared/mocap cold (no feature index) and warm, and an epsilon change to updated
+/// results on bandai1 (a measurement, not an assertion):
+/// `cargo test --release --test explorer_window -- --ignored --nocapture open_and_retune_times`
+#[test]
+#[ignore = "a measurement: run by hand"]
+fn open_and_retune_times() {
+    let Some(data) = common::mocap_dir() else {
+        return;
+    };
+    let cache = tempfile::tempdir().unwrap();
+    let open = |dir: PathBuf| {
+        let mut app = Explorer::new(Source::Path(dir), Settings::default());
+        app.set_cache(Some(mocurve::library::cache::FeatureCache::new(
+            cache.path(),
+        )));
+        let mut harness = Harness::builder()
+            .with_size([1500.0, 950.0])
+            .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+        let started = Instant::now();
+        while harness.state().library().is_none() {
+            harness.step();
+            assert!(started.elapsed() < Duration::from_secs(60), "never loaded");
+        }
+        (harness, started.elapsed().as_secs_f64())
+    };
+    let (_, cold) = open(data.clone());
+    let (_, warm) = open(data.clone());
+    println!("../shared/mocap until the list is usable: cold {cold:.3} s, warm {warm:.3} s");
+    let (mut harness, _) = open(data.join("bandai1"));
+    while harness.state().is_busy() {
+        harness.step();
+    }
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    while harness.state().is_busy() || harness.state().results().is_none() {
+        harness.step();
+    }
+    for epsilon in [0.3, 0.1, 0.25] {
+        harness
+            .get_by_role_and_label(Role::Slider, "epsilon")
+            .set_value_accesskit(epsilon);
+        let started = Instant::now();
+        loop {
+            harness.step();
+            let done = harness
+                .state()
+                .results()
+                .is_some_and(|r| (r.settings.params.epsilon - epsilon).abs() < 1e-9);
+            if done && !harness.state().is_busy() {
+                break;
+            }
+            assert!(started.elapsed() < Duration::from_secs(60), "never re-ran");
+        }
+        println!(
+            "epsilon -> {epsilon}: results {:.3} s after the change, plus the {} s debounce",
+            started.elapsed().as_secs_f64(),
+            mocurve::app::DEBOUNCE_SECS
+        );
+    }
+}
