@@ -21,7 +21,7 @@ pub fn lb_kim(a: &[f64], b: &[f64], cost: CostMode) -> f64 {
 
 /// The distance from `v` to the interval [lo, hi].
 #[inline(always)]
-fn outside(v: f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn outside(v: f64, lo: f64, hi: f64) -> f64 {
     if v > hi {
         v - hi
     } else if v < lo {

@@ -353,14 +353,7 @@ impl<'a> Search<'a> {
 /// The cost of the distance from `x` to [lo, hi].
 #[inline(always)]
 fn term(x: f64, hi: f64, lo: f64, cost: CostMode) -> f64 {
-    let d = if x > hi {
-        x - hi
-    } else if x < lo {
-        lo - x
-    } else {
-        0.0
-    };
-    cost.value_cost(d)
+    cost.value_cost(crate::search::bounds::outside(x, lo, hi))
 }
 
 /// LB_Keogh's sum (SPEC §4) of `v` against the envelope `upper`/`lower`.
