@@ -496,8 +496,10 @@ fn the_status_line_says_a_new_search_runs_until_its_results_arrive() {
     }
     let searching = "Searching for frames 0..109 of bow_big_001.bvh…";
     assert!(seen.iter().any(|s| s == searching), "{seen:?}");
+    // The run's own answer may read the same as the first one (same count, same time): only
+    // the statuses before it count here.
     assert!(
-        !seen.contains(&first),
+        !seen[..seen.len() - 1].contains(&first),
         "the old count never shows during the run: {seen:?}"
     );
     assert!(
