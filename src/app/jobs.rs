@@ -70,6 +70,19 @@ impl<T: Send + 'static> Job<T> {
     }
 }
 
+/// Lets go of `value` without the UI thread paying for it: the last reference to a large
+/// structure (a search index or a library of 10,000 motions holds millions of allocations, and
+/// freeing them took 100 ms) is dropped on a short-lived thread of its own. Other references
+/// are dropped in place; so is everything when no thread can be started.
+pub fn release<T: Send + Sync + 'static>(value: Arc<T>) {
+    if Arc::strong_count(&value) > 1 {
+        return;
+    }
+    let _detached = std::thread::Builder::new()
+        .name("mocurve-free".into())
+        .spawn(move || drop(value));
+}
+
 impl<T> Drop for Job<T> {
     fn drop(&mut self) {
         self.cancel.store(true, Ordering::Relaxed);

@@ -27,6 +27,13 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// Lets go of a replaced library off the UI thread (see [`super::jobs::release`]).
+    pub fn release(self) {
+        super::jobs::release(self.clips);
+        super::jobs::release(self.base_curves);
+        super::jobs::release(self.curves);
+    }
+
     /// The curves the search sees: the bone angles, with the heading curves if asked (these
     /// need every clip parsed). Fails, naming the file, when a clip no longer parses.
     pub fn set_heading(&mut self, heading: bool) -> Result<(), String> {

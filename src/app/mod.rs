@@ -317,7 +317,9 @@ impl Explorer {
         }
         self.selected = None;
         let first = (!loaded.clips.is_empty()).then_some(0);
-        self.library = Some(loaded);
+        if let Some(old) = self.library.replace(loaded) {
+            old.release();
+        }
         if let Some(first) = first {
             self.select(first);
         }

@@ -39,6 +39,9 @@ impl Search {
         if let Some(job) = &self.job {
             job.cancel();
         }
+        if let Some(old) = self.index.take() {
+            super::jobs::release(old);
+        }
         *self = Self {
             include_self: self.include_self,
             job: self.job.take(),
@@ -145,7 +148,9 @@ impl Search {
         };
         if let Some(index) = done.index {
             self.p1 = Some(index.p1());
-            self.index = Some(index);
+            if let Some(old) = self.index.replace(index) {
+                super::jobs::release(old);
+            }
         }
         // A newer run replaces this answer.
         if self.next.is_some() {
