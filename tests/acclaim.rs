@@ -586,3 +586,80 @@ fn parse_bvh_text_and_load_agree() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(parse_bvh_text(&path, &text).unwrap(), loaded);
 }
+
+/// The same poses with the whole take turned by `degrees` about `up` and shifted by `shift`,
+/// worked out here (not by the library's `move_take`): root rotation G·R split again into
+/// Acclaim's X, Y, Z angles, root position G·t + d.
+fn moved_poses(poses: &[Pose], up: DVec3, degrees: f64, shift: DVec3) -> Vec<Pose> {
+    let g = DQuat::from_axis_angle(up, degrees.to_radians());
+    poses
+        .iter()
+        .map(|pose| {
+            let r = pose.root;
+            let q = g * acclaim(&['x', 'y', 'z'], &r[3..6]);
+            let (z, y, x) = q.to_euler(EulerRot::ZYX);
+            let t = g * DVec3::new(r[0], r[1], r[2]) + shift;
+            Pose {
+                root: [
+                    t.x,
+                    t.y,
+                    t.z,
+                    x.to_degrees(),
+                    y.to_degrees(),
+                    z.to_degrees(),
+                ],
+                bones: pose.bones.clone(),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn an_asf_amc_take_turned_and_moved_through_its_amc_text_keeps_every_feature() {
+    let dir = tempfile::tempdir().unwrap();
+    // Poses that change smoothly, so the root travels and turns as a take does.
+    let poses: Vec<Pose> = (0..60)
+        .map(|f| {
+            let t = f as f64 / 59.0;
+            let mut pose = rest_pose();
+            pose.root = [8.0 * t, 0.5 * t, 3.0 * t * t, 5.0 * t, 120.0 * t, -4.0 * t];
+            set(&mut pose, "lfemur", &[40.0 * (6.0 * t).sin(), 5.0, 0.0]);
+            set(&mut pose, "rfemur", &[-40.0 * (6.0 * t).sin(), -5.0, 0.0]);
+            set(&mut pose, "lhumerus", &[30.0 * (6.0 * t).cos(), 10.0, 20.0]);
+            pose
+        })
+        .collect();
+    let original = load_clip(&write_pair(dir.path(), &poses), &LoadOptions::default()).unwrap();
+    let up = original.up_axis.vector();
+    let spread = |k: usize| {
+        let c = original.with_heading();
+        let (lo, hi) = c
+            .curve(k)
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
+        hi - lo
+    };
+    assert!(
+        spread(13) > 20.0,
+        "the take turns: heading change spreads {}",
+        spread(13)
+    );
+    for degrees in [37.0, 90.0, 200.0] {
+        let shift = up.any_orthonormal_vector() * 300.0 + up * 2.0;
+        let moved_dir = tempfile::tempdir().unwrap();
+        let amc = write_pair(moved_dir.path(), &moved_poses(&poses, up, degrees, shift));
+        let moved = load_clip(&amc, &LoadOptions::default()).unwrap();
+        let (a, b) = (
+            original.motion.joint_positions(),
+            moved.motion.joint_positions(),
+        );
+        let g = DQuat::from_axis_angle(up, degrees.to_radians());
+        let root = original.motion.skeleton.find("lfemur").unwrap();
+        let (p, q) = (a.get(30, root).unwrap(), b.get(30, root).unwrap());
+        assert!(
+            (g * p + shift).distance(q) < 1e-6,
+            "moved rigidly: {p} -> {q}"
+        );
+        common::assert_same_features(&original, &moved, &format!("tiny.amc {degrees}°"));
+    }
+}

@@ -1,5 +1,6 @@
 //! `mocurve experiment` and `mocurve evaluate`: complete, self-consistent outputs; exact modes
-//! agree with brute force; the heading curves tell walks to the left and right apart.
+//! agree with brute force; every method is invariant to where a take faced, and the heading
+//! curves see walking backwards.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
@@ -200,59 +201,100 @@ fn evaluate_scores_the_demo_library() {
     );
 }
 
-#[test]
-fn heading_curves_tell_walks_to_the_left_and_right_apart() {
-    let Some(mocap) = common::mocap_dir() else {
-        return;
-    };
-    let dir = mocap.join("bandai1");
-    let (code, stdout, stderr) = common::mocurve(&["evaluate", dir.to_str().unwrap(), "--json"]);
+fn evaluate_json(dir: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
+    let mut args = vec!["evaluate", dir.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    let (code, stdout, stderr) = common::mocurve(&args);
     assert_eq!(code, 0, "{stderr}");
-    let scores: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let get = |name: &str| {
-        scores
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|s| s["method"] == name)
-            .unwrap()
-            .clone()
-    };
-    let swaps = |s: &serde_json::Value| {
-        let labels: Vec<&str> = s["labels"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|l| l.as_str().unwrap())
-            .collect();
-        let at = |l: &str| labels.iter().position(|x| *x == l).unwrap();
-        let (l, r) = (at("walk-left"), at("walk-right"));
-        s["confusion"][l][r].as_u64().unwrap() + s["confusion"][r][l].as_u64().unwrap()
-    };
-    let (paper, heading) = (get("cdtw-paper"), get("cdtw-paper+heading"));
-    eprintln!(
-        "walk-left <-> walk-right 1-NN swaps: paper {} heading {}; 1-NN accuracy {} -> {}",
-        swaps(&paper),
-        swaps(&heading),
-        paper["one_nn_accuracy"],
-        heading["one_nn_accuracy"]
-    );
-    assert!(swaps(&paper) >= 8, "the ten curves confuse them");
-    assert!(
-        swaps(&heading) * 3 <= swaps(&paper),
-        "heading sees the direction"
-    );
-    assert!(heading["one_nn_accuracy"].as_f64() > paper["one_nn_accuracy"].as_f64());
+    serde_json::from_str::<serde_json::Value>(&stdout)
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+/// 1-NN confusions from label `from` to label `to`.
+fn confusions(scores: &serde_json::Value, from: &str, to: &str) -> u64 {
+    let labels: Vec<&str> = scores["labels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    let at = |l: &str| labels.iter().position(|x| *x == l).unwrap();
+    scores["confusion"][at(from)][at(to)].as_u64().unwrap()
 }
 
 #[test]
-fn query_with_heading_puts_the_same_direction_first() {
+fn every_method_scores_the_same_with_the_takes_rotated_and_heading_beats_the_paper() {
     let Some(mocap) = common::mocap_dir() else {
         return;
     };
     let dir = mocap.join("bandai1");
-    let query = dir.join("dataset-1_walk-left_normal_001.bvh");
-    let run = |extra: &[&str]| {
+    let plain = evaluate_json(&dir, &[]);
+    let rotated = evaluate_json(&dir, &["--rotate-takes", "1"]);
+    assert_eq!(plain.len(), 6);
+    for (a, b) in plain.iter().zip(&rotated) {
+        assert_eq!(a["method"], b["method"]);
+        assert!(
+            a["description"]
+                .as_str()
+                .unwrap()
+                .contains("heading-invariant"),
+            "{}",
+            a["description"]
+        );
+        for field in [
+            "one_nn_accuracy",
+            "mean_average_precision",
+            "precision",
+            "confusion",
+        ] {
+            assert_eq!(a[field], b[field], "{} {field}", a["method"]);
+        }
+    }
+    let get = |name: &str| rotated.iter().find(|s| s["method"] == name).unwrap();
+    let (paper, heading) = (get("cdtw-paper"), get("cdtw-paper+heading"));
+    let back = |s: &serde_json::Value| confusions(s, "walk-back", "walk");
+    eprintln!(
+        "rotated takes: 1-NN paper {} heading {}; walk-back -> walk paper {} heading {}",
+        paper["one_nn_accuracy"],
+        heading["one_nn_accuracy"],
+        back(paper),
+        back(heading)
+    );
+    assert!(heading["one_nn_accuracy"].as_f64() > paper["one_nn_accuracy"].as_f64());
+    assert!(back(paper) >= 5, "the ten curves take walks back for walks");
+    assert!(
+        back(heading) * 3 <= back(paper),
+        "heading sees walking backwards"
+    );
+}
+
+#[test]
+fn query_with_heading_puts_walks_back_first_wherever_the_query_faced() {
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let dir = mocap.join("bandai1");
+    let query = dir.join("dataset-1_walk-back_normal_001.bvh");
+    let turned = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(&query).unwrap();
+    let clip = mocurve::library::Clip::from_motion(
+        mocurve::motion::parse_bvh_text(&query, &text).unwrap(),
+        &mocurve::library::LoadOptions::default(),
+    )
+    .unwrap();
+    let moved = mocurve::motion::transform::move_take(
+        &clip.motion,
+        clip.up_axis,
+        90.0,
+        clip.up_axis.vector().any_orthonormal_vector() * 250.0,
+    )
+    .unwrap();
+    let turned_query = turned.path().join("walk-back_turned.bvh");
+    std::fs::write(&turned_query, moved.to_bvh()).unwrap();
+    let run = |query: &Path, extra: &[&str]| {
         let mut args = vec![
             "query",
             "--library",
@@ -260,7 +302,7 @@ fn query_with_heading_puts_the_same_direction_first() {
             "--query",
             query.to_str().unwrap(),
             "-k",
-            "3",
+            "5",
             "--json",
         ];
         args.extend_from_slice(extra);
@@ -268,16 +310,33 @@ fn query_with_heading_puts_the_same_direction_first() {
         assert_eq!(code, 0, "{stderr}");
         serde_json::from_str::<serde_json::Value>(&stdout).unwrap()
     };
-    let plain = run(&[]);
-    let heading = run(&["--heading"]);
-    assert_eq!(plain["params"]["heading"], false);
-    assert_eq!(heading["params"]["heading"], true);
-    assert_eq!(
-        plain["matches"][0]["label"], "walk-right",
-        "the ten curves miss the side"
+    let plain = run(&query, &[]);
+    assert_ne!(
+        plain["matches"][0]["label"], "walk-back",
+        "the ten curves miss walking backwards"
     );
+    let heading = run(&query, &["--heading"]);
+    assert_eq!(heading["params"]["heading"], true);
     for m in heading["matches"].as_array().unwrap() {
-        assert_eq!(m["label"], "walk-left", "{m}");
+        assert_eq!(m["label"], "walk-back", "{m}");
+    }
+    // The same walk turned a quarter and moved: the same matches at the same distances (the
+    // original among them, at 0, as the query itself is when kept).
+    let heading = run(&query, &["--heading", "--include-self"]);
+    let turned = run(&turned_query, &["--heading"]);
+    assert_eq!(turned["matches"][0]["file"], query.to_str().unwrap());
+    let (a, b) = (
+        heading["matches"].as_array().unwrap(),
+        turned["matches"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x["file"], y["file"]);
+        let (dx, dy) = (
+            x["distance"].as_f64().unwrap(),
+            y["distance"].as_f64().unwrap(),
+        );
+        assert!((dx - dy).abs() < 1e-6 * dx.max(1.0), "{dx} vs {dy}");
     }
 }
 

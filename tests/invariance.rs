@@ -1,5 +1,6 @@
 //! Moving a take in the capture space (a rotation about the up axis, a translation) through its
-//! file text: every joint moves rigidly, and the ten bone angles do not change.
+//! file text: every joint moves rigidly, and no feature of any method changes (the ten bone
+//! angles, the heading curves, the joint positions in the body's frame).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
@@ -51,14 +52,7 @@ fn a_take_moved_through_its_bvh_text_keeps_its_bone_angles_and_moves_rigidly() {
                     );
                 }
             }
-            for k in 0..clip.curves.curve_count() {
-                for (a, b) in clip.curves.curve(k).iter().zip(again.curves.curve(k)) {
-                    assert!(
-                        (a - b).abs() < 1e-6,
-                        "{file} {degrees}° curve {k}: {a} vs {b}"
-                    );
-                }
-            }
+            common::assert_same_features(&clip, &again, &format!("{file} {degrees}°"));
         }
     }
 }

@@ -5,6 +5,7 @@
 use super::{CliError, EXIT_OK, LoadArgs, print_json};
 use crate::eval::chart::heat_map;
 use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
+use crate::eval::rotate::rotate_takes;
 use crate::library::{Library, LoadOptions};
 use crate::search::IndexParams;
 use clap::Args;
@@ -35,6 +36,16 @@ pub struct EvaluateCommand {
     /// Also write confusion matrices (CSV, SVG) and evaluation.md here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Move every take before its features are computed (in memory; nothing is written):
+    /// turned about its up axis by a random angle drawn from this seed and shifted sideways, so
+    /// anyone can check which methods depend on where a take faced or stood.
+    #[arg(long, value_name = "SEED")]
+    pub rotate_takes: Option<u64>,
+    /// Count these labels as one (the first one's), comma-separated, e.g.
+    /// `--merge walk,walk-left,walk-right` for labels that differ only by the direction in the
+    /// capture space; repeat for more groups.
+    #[arg(long, value_name = "LABELS")]
+    pub merge: Vec<String>,
     /// Print JSON (one object per method) instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -49,12 +60,31 @@ impl EvaluateCommand {
         if self.json {
             print_json(out, &scores)?;
         } else {
-            write!(out, "{}", table(&scores, clips)).map_err(CliError::stdout)?;
+            write!(out, "{}", table(&scores, clips, &self.note())).map_err(CliError::stdout)?;
         }
         if let Some(dir) = &self.out {
-            write_outputs(&scores, clips, dir).map_err(CliError::io("write into", dir))?;
+            write_outputs(&scores, clips, &self.note(), dir)
+                .map_err(CliError::io("write into", dir))?;
         }
         Ok(EXIT_OK)
+    }
+}
+
+impl EvaluateCommand {
+    /// What was done to the takes and labels, for the table's last line ("" when nothing).
+    fn note(&self) -> String {
+        let mut note = String::new();
+        if let Some(seed) = self.rotate_takes {
+            let _ = write!(
+                note,
+                " Every take turned about its up axis by a random angle (seed {seed}) and \
+                 shifted before its features were computed."
+            );
+        }
+        for group in &self.merge {
+            let _ = write!(note, " Labels {group} counted as one.");
+        }
+        note
     }
 }
 
@@ -103,10 +133,15 @@ pub fn run(
     if args.ks.is_empty() || args.ks.contains(&0) {
         return Err(CliError::usage("--k: every k must be at least 1"));
     }
-    let library = Library::load(&args.dir, options, &|_| {});
+    let mut library = Library::load(&args.dir, options, &|_| {});
     for failure in &library.failures {
         eprintln!("mocurve: skipped {}", failure.error);
     }
+    if let Some(seed) = args.rotate_takes {
+        library.clips = rotate_takes(&library.clips, seed, options)
+            .map_err(|e| CliError::usage(e.to_string()))?;
+    }
+    let merged = merged_labels(&args.merge);
     let labels = match (&args.labels, args.label_column.as_str()) {
         (Some(path), column) => Some(read_label_column(path, column)?),
         (None, "content") => None,
@@ -120,6 +155,7 @@ pub fn run(
                 Some(map) => map.get(&clip.file_name()).cloned(),
                 None => clip.label.clone(),
             }?;
+            let label = merged.get(&label).cloned().unwrap_or(label);
             Some(Item::new(clip, label, args.length))
         })
         .collect();
@@ -137,8 +173,26 @@ pub fn run(
     Ok((scores, items.len()))
 }
 
+/// Label -> the label it counts as, from `--merge` groups.
+fn merged_labels(groups: &[String]) -> HashMap<String, String> {
+    let mut map = HashMap::new();
+    for group in groups {
+        let labels: Vec<&str> = group
+            .split(',')
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        if let Some(first) = labels.first() {
+            for label in &labels[1..] {
+                map.insert((*label).to_string(), (*first).to_string());
+            }
+        }
+    }
+    map
+}
+
 /// A readable table of the scores.
-pub fn table(scores: &[Scores], clips: usize) -> String {
+pub fn table(scores: &[Scores], clips: usize, note: &str) -> String {
     let mut out = String::new();
     let ks: Vec<usize> = scores
         .first()
@@ -163,17 +217,22 @@ pub fn table(scores: &[Scores], clips: usize) -> String {
             s.description.replace('|', "\\|")
         );
     }
-    let _ = writeln!(out, "\n{clips} labelled clips, leave-one-out.");
+    let _ = writeln!(out, "\n{clips} labelled clips, leave-one-out.{note}");
     out
 }
 
 /// Writes the confusion matrices and a summary into `dir`.
-pub fn write_outputs(scores: &[Scores], clips: usize, dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+pub fn write_outputs(
+    scores: &[Scores],
+    clips: usize,
+    note: &str,
+    dir: &Path,
+) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
     let mut md = String::from("# mocurve evaluate\n\n");
     let _ = writeln!(md, "Machine: {}.\n", crate::eval::report::machine_line());
-    md.push_str(&table(scores, clips));
+    md.push_str(&table(scores, clips, note));
     md.push_str("\n## Most confused label pairs (true -> 1-NN), per method\n\n");
     for s in scores {
         let name = s.method.replace('+', "_");

@@ -58,8 +58,10 @@ pub struct QueryCommand {
     /// Keep the query's own file among the results.
     #[arg(long)]
     pub include_self: bool,
-    /// Add four heading curves (travel direction, turn rate, facing) to the ten bone
-    /// angles, so walks to the left and right differ (beyond the paper).
+    /// Add four heading curves (travel direction against the body's facing and left, turn
+    /// rate, heading change since the first frame) to the ten bone angles, so a sidestep, a
+    /// walk backwards and a turning walk differ from a straight walk; like the bone angles
+    /// they do not depend on where the take faced (beyond the paper).
     #[arg(long)]
     pub heading: bool,
     #[command(flatten)]

@@ -8,21 +8,27 @@
 //!   the right); both are 90 while the root barely moves (under half a trunk length per second);
 //! - `turn`: 90 plus half the turn rate about the up axis in degrees per second, clamped to
 //!   [0, 180] (above 90 turning left, below turning right);
-//! - `facing`: 90 plus half the body's heading about the up axis from the rig's rest facing
-//!   (all rotations zero), so a take facing its capture space's left reads above 90 and one
-//!   facing right below. On bandai1, walk-left and walk-right are straight walks towards the
-//!   capture space's left and right: only this curve tells them apart well.
+//! - `heading_change`: 90 plus half the body's heading about the up axis relative to its heading
+//!   at the motion's first frame, wrapped to [-180, 180] degrees (so [0, 180] in the curve;
+//!   above 90 the body has turned left since the start, below right).
+//!
+//! All four are invariant to a rotation of the whole take about the up axis and to any
+//! translation of it: each compares two directions that rotate together (velocity against the
+//! body's facing, facing against facing one frame or the motion's start apart). The capture
+//! space's own directions (a walk towards the stage's left against one towards its right) are
+//! deliberately not seen: libraries mix sessions and stages. On bandai1, walk-left and
+//! walk-right are straight walks towards the capture space's left and right, so under these
+//! curves they are one action, as they are to the ten bone angles.
 //!
 //! Facing comes from the hips: left = the horizontal part of right hip -> left hip; forward =
 //! left x up.
 
 use super::bones::{BoneAngleCurves, angle_between_deg};
-use crate::motion::kinematics::pose_frame;
 use crate::motion::{CanonicalJoint, JointMapping, Motion, UpAxis};
 use glam::DVec3;
 
 /// The names of the heading curves, in order.
-pub const HEADING_NAMES: [&str; 4] = ["travel_forward", "travel_left", "turn", "facing"];
+pub const HEADING_NAMES: [&str; 4] = ["travel_forward", "travel_left", "turn", "heading_change"];
 
 /// The heading curves of a motion (mapped onto the 14-joint model, `up` its up axis), one value
 /// per frame.
@@ -63,17 +69,8 @@ pub fn heading_curves(motion: &Motion, mapping: &JointMapping, up: UpAxis) -> [V
         }
         a
     };
-    // The rest pose's facing: every channel zero.
-    let mut rest = Vec::new();
-    let mut scratch = Vec::new();
-    let zeros = vec![0.0; motion.skeleton.values_per_frame];
-    pose_frame(&motion.skeleton, &zeros, &mut rest, &mut scratch);
-    let rest_left = flat(
-        mapping.position(CanonicalJoint::LHip, &rest)
-            - mapping.position(CanonicalJoint::RHip, &rest),
-    )
-    .normalize_or(DVec3::X);
-    let rest_heading = heading(rest_left);
+    // The heading every frame is measured from.
+    let start_heading = left.first().map_or(0.0, |l| heading(*l));
     // Heading grows counter-clockwise about up, from forward towards left (left = up x
     // forward), whatever the rig's axes.
     for f in 0..frames {
@@ -94,8 +91,8 @@ pub fn heading_curves(motion: &Motion, mapping: &JointMapping, up: UpAxis) -> [V
         });
         let turn = wrap(heading(left[b]) - heading(left[a]));
         out[2].push((90.0 + 0.5 * turn / span).clamp(0.0, 180.0));
-        let facing = wrap(heading(left[f]) - rest_heading);
-        out[3].push((90.0 + 0.5 * facing).clamp(0.0, 180.0));
+        let change = wrap(heading(left[f]) - start_heading);
+        out[3].push((90.0 + 0.5 * change).clamp(0.0, 180.0));
     }
     out
 }

@@ -1,7 +1,7 @@
 //! Retrieval quality, leave-one-out over labelled clips: 1-NN accuracy, precision@k, mean
 //! average precision and the 1-NN confusion matrix, for several distances: bone-angle cDTW in
 //! each cost mode (SPEC §3), Euclidean distance on the resampled bone angles, dependent DTW on
-//! root-relative joint positions (a baseline on other features), and bone-angle cDTW with the
+//! joint positions in the body's frame (a baseline on other features), and bone-angle cDTW with the
 //! heading curves added (beyond the paper, `curve::heading`).
 
 use crate::curve::BoneAngleCurves;
@@ -11,6 +11,7 @@ use crate::motion::CanonicalJoint;
 use crate::search::CostMode;
 use crate::search::dtw::{cdtw, dependent_cdtw};
 use crate::search::params::band_radius;
+use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -21,8 +22,8 @@ pub enum Method {
     Cdtw(CostMode),
     /// Euclidean distance of the ten resampled bone-angle curves.
     Euclidean,
-    /// Dependent cDTW (abs cost, no time term) on the 13 joints' positions relative to the
-    /// root, in trunk lengths.
+    /// Dependent cDTW (abs cost, no time term) on the 13 joints' positions in the body's
+    /// frame, in trunk lengths ([`body_frame_positions`]).
     Positions,
     /// As `Cdtw(Paper)` with the four heading curves added.
     CdtwHeading,
@@ -47,16 +48,26 @@ impl Method {
         }
     }
 
+    /// What the method compares, and whether it depends on where a take faced: every method
+    /// here is invariant to a rotation of the take about the up axis and to a translation.
     pub fn describe(self) -> &'static str {
         match self {
             Method::Cdtw(CostMode::Paper) => {
-                "ten bone angles, cDTW, paper cost |dp| + |dt| (the paper)"
+                "ten bone angles, cDTW, paper cost |dp| + |dt| (the paper); heading-invariant"
             }
-            Method::Cdtw(CostMode::Abs) => "ten bone angles, cDTW, |dp|",
-            Method::Cdtw(CostMode::Squared) => "ten bone angles, cDTW, dp²",
-            Method::Euclidean => "ten bone angles resampled, Euclidean (no warping)",
-            Method::Positions => "13 root-relative joint positions, dependent cDTW, |dp|",
-            Method::CdtwHeading => "ten bone angles + 4 heading curves, cDTW, paper cost",
+            Method::Cdtw(CostMode::Abs) => "ten bone angles, cDTW, |dp|; heading-invariant",
+            Method::Cdtw(CostMode::Squared) => "ten bone angles, cDTW, dp²; heading-invariant",
+            Method::Euclidean => {
+                "ten bone angles resampled, Euclidean (no warping); heading-invariant"
+            }
+            Method::Positions => {
+                "13 joint positions in the body's frame (root-relative, the clip's mean \
+                 facing), dependent cDTW, |dp|; heading-invariant"
+            }
+            Method::CdtwHeading => {
+                "ten bone angles + 4 heading curves (travel against facing and left, turn \
+                 rate, heading change), cDTW, paper cost; heading-invariant"
+            }
         }
     }
 }
@@ -70,26 +81,37 @@ pub struct Item {
     positions: Vec<Vec<f64>>,
 }
 
-/// Root-relative positions of the 13 other canonical joints, in trunk lengths, per frame.
-fn relative_positions(clip: &Clip) -> Vec<Vec<f64>> {
+/// The 13 other canonical joints' positions in the body's frame, in trunk lengths, per frame:
+/// relative to the root, then in the clip's own horizontal basis (forward, left) and its up
+/// axis. The basis is the clip's mean facing (the mean over frames of the horizontal direction
+/// from the right hip to the left one), so the features do not depend on where the take faced
+/// or stood, and turning within the clip still shows.
+pub fn body_frame_positions(clip: &Clip) -> Vec<Vec<f64>> {
     let positions = clip.motion.joint_positions();
     let frames = positions.frame_count();
+    let up = clip.up_axis.vector().normalize_or(DVec3::Y);
+    let flat = |v: DVec3| v - up * v.dot(up);
     let mut dims: Vec<Vec<f64>> = (0..39).map(|_| Vec::with_capacity(frames)).collect();
-    let mut trunk = 0.0;
+    let (mut trunk, mut left) = (0.0, DVec3::ZERO);
     for f in 0..frames {
         let p = positions.frame(f);
         let root = clip.mapping.position(CanonicalJoint::Root, p);
         trunk += (clip.mapping.position(CanonicalJoint::Chest, p) - root).length();
+        let hips = clip.mapping.position(CanonicalJoint::LHip, p)
+            - clip.mapping.position(CanonicalJoint::RHip, p);
+        left += flat(hips).normalize_or_zero();
     }
     let trunk = (trunk / frames.max(1) as f64).max(1e-9);
+    let left = left.normalize_or(up.any_orthonormal_vector());
+    let forward = left.cross(up);
     for f in 0..frames {
         let p = positions.frame(f);
         let root = clip.mapping.position(CanonicalJoint::Root, p);
         for (j, joint) in CanonicalJoint::ALL.iter().skip(1).enumerate() {
             let v = (clip.mapping.position(*joint, p) - root) / trunk;
-            dims[3 * j].push(v.x);
-            dims[3 * j + 1].push(v.y);
-            dims[3 * j + 2].push(v.z);
+            dims[3 * j].push(v.dot(forward));
+            dims[3 * j + 1].push(v.dot(left));
+            dims[3 * j + 2].push(v.dot(up));
         }
     }
     dims
@@ -102,7 +124,7 @@ impl Item {
             label,
             bones: clip.curves.resampled(length),
             heading: clip.with_heading().resampled(length),
-            positions: relative_positions(clip)
+            positions: body_frame_positions(clip)
                 .iter()
                 .map(|d| resample_linear(d, length))
                 .collect(),

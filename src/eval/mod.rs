@@ -7,5 +7,6 @@ pub mod dataset;
 pub mod evaluate;
 pub mod experiment;
 pub mod report;
+pub mod rotate;
 pub mod scale;
 pub mod takes;

@@ -83,3 +83,33 @@ pub fn write_demo_files(dir: &std::path::Path, names: &[&str]) {
         std::fs::write(dir.join(name), text).unwrap();
     }
 }
+
+/// Every feature of every method of `evaluate` equal (within 1e-6: degrees for the curves,
+/// trunk lengths for the positions).
+pub fn assert_same_features(a: &mocurve::library::Clip, b: &mocurve::library::Clip, what: &str) {
+    let (ha, hb) = (a.with_heading(), b.with_heading());
+    assert_eq!(
+        ha.curve_count(),
+        14,
+        "{what}: the bone angles and the heading curves"
+    );
+    for k in 0..ha.curve_count() {
+        let name = &ha.names()[k];
+        for (f, (x, y)) in ha.curve(k).iter().zip(hb.curve(k)).enumerate() {
+            assert!((x - y).abs() < 1e-6, "{what} {name} frame {f}: {x} vs {y}");
+        }
+    }
+    let (pa, pb) = (
+        mocurve::eval::evaluate::body_frame_positions(a),
+        mocurve::eval::evaluate::body_frame_positions(b),
+    );
+    assert_eq!(pa.len(), 39);
+    for (d, (x, y)) in pa.iter().zip(&pb).enumerate() {
+        for (f, (p, q)) in x.iter().zip(y).enumerate() {
+            assert!(
+                (p - q).abs() < 1e-6,
+                "{what} position {d} frame {f}: {p} vs {q}"
+            );
+        }
+    }
+}
