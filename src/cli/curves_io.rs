@@ -156,13 +156,7 @@ impl CurveSet {
         Ok(library
             .clips
             .iter()
-            .map(|c| {
-                if heading {
-                    c.with_heading()
-                } else {
-                    c.curves.clone()
-                }
-            })
+            .map(|c| c.curves_for(heading))
             .collect())
     }
 

@@ -1,8 +1,10 @@
 //! `mocurve query`: the nearest motions to a query clip (or a frame range of one).
 
 use super::{CacheArgs, CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs};
+use crate::curve::mirror::mirrored;
 use crate::library::cache::{CacheError, FeatureCache};
 use crate::library::{Clip, Library, LoadFailure, LoadOptions, load_clip};
+use crate::search::scan::mirror::scan_mirrored;
 use crate::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, ScanResult,
     SearchError, SearchIndex, scan,
@@ -64,6 +66,11 @@ pub struct QueryCommand {
     /// they do not depend on where the take faced (beyond the paper).
     #[arg(long)]
     pub heading: bool,
+    /// Also compare the query's mirror image (left and right swapped) and keep, per motion, the
+    /// nearer of the two, so a left-hand wave finds right-hand waves too (exact; twice the
+    /// work; beyond the paper).
+    #[arg(long)]
+    pub mirror: bool,
     #[command(flatten)]
     pub cache: CacheArgs,
     /// Print JSON instead of a table.
@@ -111,6 +118,7 @@ pub struct ParamsInfo {
     pub threads: usize,
     pub include_self: bool,
     pub heading: bool,
+    pub mirror: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -120,6 +128,9 @@ pub struct MatchInfo {
     pub label: Option<String>,
     pub distance: f64,
     pub lower_bound: f64,
+    /// With --mirror: whether the query's mirror image was the nearer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mirrored: Option<bool>,
 }
 
 #[derive(Debug, Serialize)]
@@ -189,11 +200,7 @@ impl QueryCommand {
     /// The curves of a clip that this query compares: the bone angles, and the heading curves
     /// when asked.
     fn curves_of(&self, clip: &Clip) -> crate::curve::BoneAngleCurves {
-        if self.heading {
-            clip.with_heading()
-        } else {
-            clip.curves.clone()
-        }
+        clip.curves_for(self.heading)
     }
 
     /// Runs the query; returns its report and the exit code (1 when some files failed).
@@ -238,19 +245,39 @@ impl QueryCommand {
             exclude,
             ..ScanOptions::default()
         };
-        let result = scan(
-            &opened.index,
-            &query,
-            &scan_options,
-            &AtomicBool::new(false),
-            &NoSink,
-        )?;
+        let (result, mirrored) = if self.mirror {
+            let image = mirrored(&self.curves_of(&query_clip).slice(start..end));
+            let r = scan_mirrored(
+                &opened.index,
+                &query,
+                &MotionFeatures::new(&image, &params),
+                &scan_options,
+                &AtomicBool::new(false),
+                &NoSink,
+            )?;
+            (r.result, Some(r.mirrored))
+        } else {
+            let r = scan(
+                &opened.index,
+                &query,
+                &scan_options,
+                &AtomicBool::new(false),
+                &NoSink,
+            )?;
+            (r, None)
+        };
         let code = if opened.failures.is_empty() {
             EXIT_OK
         } else {
             EXIT_SOME_FAILED
         };
-        Ok((self.report_of(&opened, &result, [start, end]), code))
+        let mut report = self.report_of(&opened, &result, [start, end]);
+        if let Some(mirrored) = mirrored {
+            for (m, from_mirror) in report.matches.iter_mut().zip(mirrored) {
+                m.mirrored = Some(from_mirror);
+            }
+        }
+        Ok((report, code))
     }
 
     /// The library: through the feature index when there is a cache (not with --heading, whose
@@ -303,6 +330,7 @@ impl QueryCommand {
                     label: opened.labels.get(m.motion).cloned().flatten(),
                     distance: m.distance,
                     lower_bound: m.lower_bound,
+                    mirrored: None,
                 })
             })
             .collect();
@@ -326,6 +354,7 @@ impl QueryCommand {
                 threads: self.threads,
                 include_self: self.include_self,
                 heading: self.heading,
+                mirror: self.mirror,
             },
             matches,
             stats: StatsInfo {
@@ -375,12 +404,17 @@ pub fn print(report: &QueryReport, json: bool, out: &mut dyn Write) -> std::io::
     for m in &report.matches {
         writeln!(
             out,
-            "{:>4}  {:>12.2}  {:>12.2}  {:<12} {}",
+            "{:>4}  {:>12.2}  {:>12.2}  {:<12} {}{}",
             m.rank,
             m.distance,
             m.lower_bound,
             m.label.as_deref().unwrap_or("-"),
-            m.file
+            m.file,
+            if m.mirrored == Some(true) {
+                "  (mirrored)"
+            } else {
+                ""
+            }
         )?;
     }
     let s = &report.stats;

@@ -5,6 +5,7 @@ pub mod bones;
 pub mod envelope;
 pub mod geometry;
 pub mod heading;
+pub mod mirror;
 pub mod resample;
 pub mod simplify;
 

@@ -86,6 +86,16 @@ impl Clip {
         crate::curve::heading::with_heading(&self.curves, &self.motion, &self.mapping, self.up_axis)
     }
 
+    /// The curves a search compares: the bone angles, with the heading curves after them when
+    /// `heading`.
+    pub fn curves_for(&self, heading: bool) -> BoneAngleCurves {
+        if heading {
+            self.with_heading()
+        } else {
+            self.curves.clone()
+        }
+    }
+
     /// The file's name (without its folder).
     pub fn file_name(&self) -> String {
         self.motion
