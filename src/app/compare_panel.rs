@@ -7,9 +7,10 @@
 //! The numbers and the plots' points come from a [`Comparison`] computed on a background job
 //! once per (query, match, parameters); this panel only paints it.
 
+use super::compare_numbers::numbers_grid;
 use super::comparison::{CompareJob, Comparison, ComparisonKey, CurveView, aligned_frame};
 use super::motion_panel::{self, Player};
-use super::skeleton_view::{self, Camera, curve_color};
+use super::skeleton_view::{self, Camera};
 use super::{Loaded, Results};
 use crate::library::Clip;
 use egui::{Color32, Ui, Vec2};
@@ -148,7 +149,7 @@ impl ComparePanel {
                 match_clip.file_name()
             ));
         });
-        if let Some(clicked) = numbers_grid(ui, &comparison, k) {
+        if let Some(clicked) = numbers_grid(ui, &comparison, k, cx.results) {
             self.curve = Some(clicked);
         }
         let Some(curve) = comparison.curves.get(k) else {
@@ -161,55 +162,6 @@ impl ComparePanel {
         };
         playback(ui, curve, clips, &key, cx.player, cx.camera);
     }
-}
-
-/// Every curve's numbers with their totals; returns the curve clicked.
-fn numbers_grid(ui: &mut Ui, comparison: &Comparison, k: usize) -> Option<usize> {
-    let mut clicked = None;
-    // Folded at first in a small window, so the plots show.
-    let roomy = ui.ctx().content_rect().height() >= 800.0;
-    egui::CollapsingHeader::new("Per-curve bounds and distances")
-        .default_open(roomy)
-        .show(ui, |ui| {
-            egui::Grid::new("per curve")
-                .striped(true)
-                .num_columns(5)
-                .show(ui, |ui| {
-                    for h in [
-                        "curve",
-                        "LB_Keogh",
-                        "LB_Keogh_Lowe (exact)",
-                        "LB_Keogh_Lowe (paper)",
-                        "cDTW",
-                    ] {
-                        ui.strong(h);
-                    }
-                    ui.end_row();
-                    for (c, view) in comparison.curves.iter().enumerate() {
-                        let name = &comparison.names[c];
-                        if ui
-                            .selectable_label(
-                                c == k,
-                                egui::RichText::new(name).color(curve_color(c)),
-                            )
-                            .clicked()
-                        {
-                            clicked = Some(c);
-                        }
-                        let n = &view.numbers;
-                        for v in [n.lb_keogh, n.lb_keogh_lowe, n.lb_keogh_lowe_paper, n.cdtw] {
-                            ui.label(format!("{v:.1}"));
-                        }
-                        ui.end_row();
-                    }
-                    ui.strong("total");
-                    for total in comparison.totals {
-                        ui.strong(format!("{total:.1}"));
-                    }
-                    ui.end_row();
-                });
-        });
-    clicked
 }
 
 /// The chosen curve: envelope, outlier area, simplified envelopes and curves.

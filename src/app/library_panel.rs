@@ -45,14 +45,14 @@ impl LibraryPanel {
             library.clips.len(),
             library.failures.len()
         ));
-        self.filters(ui, &library.labels);
+        self.filters(ui, library);
         let shown = self.shown(library);
         failures(ui, library);
         ui.separator();
         list(ui, library, &shown, selected)
     }
 
-    fn filters(&mut self, ui: &mut Ui, labels: &[String]) {
+    fn filters(&mut self, ui: &mut Ui, library: &Loaded) {
         ui.horizontal(|ui| {
             let label = ui.label("Filter");
             ui.add(
@@ -62,18 +62,38 @@ impl LibraryPanel {
             )
             .labelled_by(label.id);
         });
+        let all = library.clips.len();
+        let selected = if self.label_filter.is_empty() {
+            format!("all labels ({all})")
+        } else {
+            let n = label_counts(library, std::slice::from_ref(&self.label_filter));
+            format!(
+                "{} ({})",
+                self.label_filter,
+                n.first().copied().unwrap_or(0)
+            )
+        };
         egui::ComboBox::from_label("label")
-            .selected_text(if self.label_filter.is_empty() {
-                "all labels"
-            } else {
-                self.label_filter.as_str()
-            })
+            .selected_text(selected)
             .show_ui(ui, |ui| {
-                ui.selectable_value(&mut self.label_filter, String::new(), "all labels");
-                for label in labels {
-                    ui.selectable_value(&mut self.label_filter, label.clone(), label);
+                // Counted only while the list is open.
+                let counts = label_counts(library, &library.labels);
+                ui.selectable_value(
+                    &mut self.label_filter,
+                    String::new(),
+                    format!("all labels ({all})"),
+                );
+                for (label, n) in library.labels.iter().zip(counts) {
+                    ui.selectable_value(
+                        &mut self.label_filter,
+                        label.clone(),
+                        format!("{label} ({n})"),
+                    )
+                    .on_hover_text(format!("{n} motions labelled {label}"));
                 }
-            });
+            })
+            .response
+            .on_hover_text("Show only the motions of one label; each label's count in brackets");
     }
 
     /// The motions the filters let through.
@@ -114,6 +134,22 @@ fn failures(ui: &mut Ui, library: &Loaded) {
             ui.label(failure.error.to_string());
         }
     });
+}
+
+/// How many motions of `library` have each of `labels`.
+fn label_counts(library: &Loaded, labels: &[String]) -> Vec<usize> {
+    let mut counts = vec![0; labels.len()];
+    for info in library.clips.infos() {
+        if let Some(label) = &info.label
+            && let Some(count) = labels
+                .iter()
+                .position(|l| l == label)
+                .and_then(|at| counts.get_mut(at))
+        {
+            *count += 1;
+        }
+    }
+    counts
 }
 
 /// The motions `shown`, one row each; returns the one clicked.

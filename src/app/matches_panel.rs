@@ -1,11 +1,15 @@
 //! The query and its matches: run (button or Enter) on a background thread with a progress bar
-//! and cancel; ranked matches with rank, name, label, distance, lower bound and the stage that
-//! decided each; P1 of the index and P2 of the scan; export as CSV or JSON.
+//! (in a row that keeps its height, so the table does not move while a search runs) and
+//! cancel; ranked matches with rank, name, label, distance, lower bound and the stage that
+//! decided each, sortable by any column ([`super::matches_grid`]); a note when the motion
+//! compared is not among them; P1 of the index and P2 of the scan; export as CSV or JSON.
 
 use super::Results;
 use super::clips::Clips;
 use super::export::Format;
+use super::matches_grid::matches_grid;
 use super::query::Search;
+use super::units;
 use crate::search::Stage;
 use egui::Ui;
 
@@ -54,6 +58,9 @@ impl MatchesPanel {
                 action = Some(MatchesAction::Export(Format::Json));
             }
         });
+        if let Some(first) = compared_elsewhere(ui, clips, results, compare_with) {
+            action = Some(MatchesAction::Compare(first));
+        }
         let clicked = matches_grid(ui, clips, results, compare_with);
         outcomes(ui, clips, results);
         clicked.map(MatchesAction::Compare).or(action)
@@ -93,14 +100,7 @@ fn query_controls(
             action = Some(MatchesAction::Cancel);
         }
     });
-    if let Some(job) = search.job() {
-        let (done, total) = job.progress.counts();
-        ui.add(
-            egui::ProgressBar::new(job.progress.fraction())
-                .text(format!("searching: {done} / {total} candidates"))
-                .animate(true),
-        );
-    }
+    progress_row(ui, search);
     if let Some(error) = search.error() {
         ui.colored_label(ui.visuals().error_fg_color, error);
     }
@@ -111,6 +111,62 @@ fn query_controls(
         ));
     }
     action
+}
+
+/// The search's progress, in a row of the same height whether a search runs or not, so that
+/// the matches below keep their place while a new search runs.
+fn progress_row(ui: &mut Ui, search: &Search) {
+    let size = egui::vec2(ui.available_width(), ui.spacing().interact_size.y);
+    match search.job() {
+        Some(job) => {
+            let (done, total) = job.progress.counts();
+            ui.add_sized(
+                size,
+                egui::ProgressBar::new(job.progress.fraction())
+                    .text(format!("searching: {done} / {total} candidates"))
+                    .animate(true),
+            );
+        }
+        None => {
+            let idle = if search.results().is_some() {
+                "no search running: the matches below are the last answer"
+            } else {
+                "no search running"
+            };
+            ui.add_sized(
+                size,
+                egui::Label::new(egui::RichText::new(idle).weak()).truncate(),
+            );
+        }
+    }
+}
+
+/// When the motion compared is not among the matches (new results left it out), says so;
+/// returns the first match if the person asks to compare it instead.
+fn compared_elsewhere(
+    ui: &mut Ui,
+    clips: &Clips,
+    results: &Results,
+    compare_with: Option<usize>,
+) -> Option<usize> {
+    let compared = compare_with?;
+    let matches = &results.result.matches;
+    if matches.iter().any(|m| m.motion == compared) {
+        return None;
+    }
+    let name = clips.info(compared).map_or("?", |c| c.name.as_str());
+    ui.colored_label(
+        ui.visuals().warn_fg_color,
+        format!("Compared: {name}, not in the current results"),
+    )
+    .on_hover_text(
+        "The comparison stays on the motion you chose; it does not switch to another match \
+         by itself",
+    );
+    let first = matches.first()?;
+    ui.button("Compare the first match instead")
+        .clicked()
+        .then_some(first.motion)
 }
 
 /// Exact or approximate, cancelled or not, and P2.
@@ -131,6 +187,15 @@ fn summary(ui: &mut Ui, results: &Results) {
             "Cancelled: results are partial.",
         );
     }
+    let s = &results.settings;
+    if s.range {
+        let curves = units::curve_count(s.heading);
+        ui.label(format!(
+            "Range: every motion with {}",
+            units::range_words(s.delta, s.params.length, curves, s.cost)
+        ))
+        .on_hover_text("delta is per sample and per curve (SPEC §7): delta × m × K");
+    }
     ui.label(format!(
         "P2 {:.1}% · {} full cDTW of {} · {:.1} ms (index {:.1} ms)",
         stats.pruning_power * 100.0,
@@ -141,72 +206,34 @@ fn summary(ui: &mut Ui, results: &Results) {
     ));
 }
 
-/// The ranked matches; returns the one clicked.
-fn matches_grid(
-    ui: &mut Ui,
-    clips: &Clips,
-    results: &Results,
-    compare_with: Option<usize>,
-) -> Option<usize> {
-    let mut clicked = None;
-    // Scrolls both ways in a narrow panel; at least ten rows tall.
-    egui::ScrollArea::both()
-        .id_salt("matches")
-        .max_height((ui.available_height() * 0.6).max(250.0))
-        .show(ui, |ui| {
-            egui::Grid::new("matches grid")
-                .striped(true)
-                .num_columns(6)
-                .show(ui, |ui| {
-                    for h in ["#", "motion", "label", "distance", "bound", "stage"] {
-                        ui.strong(h);
-                    }
-                    ui.end_row();
-                    for (rank, m) in results.result.matches.iter().enumerate() {
-                        let Some(clip) = clips.info(m.motion) else {
-                            continue;
-                        };
-                        ui.label(format!("{}", rank + 1));
-                        if ui
-                            .selectable_label(compare_with == Some(m.motion), &clip.name)
-                            .on_hover_text("Compare with the query")
-                            .clicked()
-                        {
-                            clicked = Some(m.motion);
-                        }
-                        ui.label(clip.label.as_deref().unwrap_or(""));
-                        ui.label(format!("{:.1}", m.distance));
-                        ui.label(format!("{:.1}", m.lower_bound));
-                        let stage = results
-                            .result
-                            .outcomes
-                            .get(m.motion)
-                            .map_or(Stage::Computed, |o| o.stage);
-                        ui.label(stage_name(stage));
-                        ui.end_row();
-                    }
-                });
-        });
-    clicked
-}
-
-/// Every candidate's stage, folded.
+/// Every candidate's stage, folded: one line each in the body font (not the small one), only
+/// the lines in view laid out, so a library of 10,000 motions costs no more than one of 100.
 fn outcomes(ui: &mut Ui, clips: &Clips, results: &Results) {
+    let unit = units::unit(results.settings.cost);
     egui::CollapsingHeader::new("Every candidate's stage")
         .default_open(false)
         .show(ui, |ui| {
-            egui::ScrollArea::vertical()
+            let outcomes = &results.result.outcomes;
+            let row = ui.text_style_height(&egui::TextStyle::Body);
+            egui::ScrollArea::both()
                 .id_salt("outcomes")
                 .max_height(240.0)
-                .show(ui, |ui| {
-                    for (i, o) in results.result.outcomes.iter().enumerate() {
+                .auto_shrink([false, true])
+                .show_rows(ui, row, outcomes.len(), |ui, rows| {
+                    for i in rows {
+                        let Some(o) = outcomes.get(i) else {
+                            continue;
+                        };
                         let name = clips.info(i).map_or("", |c| c.name.as_str());
-                        let distance = o.distance.map_or_else(|| "—".into(), |d| format!("{d:.1}"));
-                        ui.small(format!(
-                            "{name}: {} (bound {:.1}, distance {distance})",
+                        let distance = o
+                            .distance
+                            .map_or_else(|| "—".into(), |d| format!("{d:.1} {unit}"));
+                        let line = format!(
+                            "{name}: {} (bound {:.1} {unit}, distance {distance})",
                             stage_name(o.stage),
                             o.lower_bound
-                        ));
+                        );
+                        ui.add(egui::Label::new(line).wrap_mode(egui::TextWrapMode::Extend));
                     }
                 });
         });

@@ -10,6 +10,7 @@
 //! open: the UI only asks for one, see [`Explorer::take_dialog`]).
 
 pub mod clips;
+pub mod compare_numbers;
 pub mod compare_panel;
 pub mod comparison;
 pub mod dialogs;
@@ -18,6 +19,7 @@ mod frame;
 pub mod jobs;
 pub mod library_panel;
 pub mod loaded;
+pub mod matches_grid;
 pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
@@ -26,6 +28,7 @@ pub mod query;
 pub mod script;
 mod shell;
 pub mod skeleton_view;
+pub mod units;
 
 use crate::library::cache::FeatureCache;
 use crate::search::ScanResult;
@@ -367,16 +370,16 @@ impl Explorer {
         self.search.cancel();
     }
 
-    /// New results: keep the match compared if it is still one, else compare the first.
+    /// New results: the match compared stays compared even when the new results leave it out
+    /// (the panels say so; it never switches by itself); with none yet, compare the first.
     fn results_arrived(&mut self) {
         let Some(results) = self.search.results() else {
             return;
         };
         let result = &results.result;
-        let keep = self
-            .compare_with
-            .filter(|c| result.matches.iter().any(|m| m.motion == *c));
-        self.compare_with = keep.or(result.matches.first().map(|m| m.motion));
+        if self.compare_with.is_none() {
+            self.compare_with = result.matches.first().map(|m| m.motion);
+        }
         self.status = format!(
             "{} matches in {:.1} ms",
             result.matches.len(),

@@ -146,14 +146,31 @@ fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
         ui.selectable_value(&mut settings.range, true, "range");
     });
     if settings.range {
+        let curves = super::units::curve_count(settings.heading);
         ui.add(
             egui::Slider::new(&mut settings.delta, 0.0..=60.0)
                 .text("delta")
                 .suffix("°"),
         )
-        .on_hover_text("Range query: distance <= delta × m × curves");
+        .on_hover_text(
+            "Range query: every motion within delta degrees per sample and per curve, \
+             i.e. distance ≤ delta × m × K (SPEC §7)",
+        );
+        ui.label(super::units::range_words(
+            settings.delta,
+            settings.params.length,
+            curves,
+            settings.cost,
+        ))
+        .on_hover_text(
+            "The distance threshold this delta stands for, at the working length m and K curves",
+        );
     } else {
-        ui.add(egui::Slider::new(&mut settings.k, 1..=50).text("k"));
+        ui.add(egui::Slider::new(&mut settings.k, 1..=50).text("k"))
+            .on_hover_text(format!(
+                "How many nearest motions (default {}, as `mocurve query -k`)",
+                Settings::default().k
+            ));
     }
     egui::ComboBox::from_label("bound")
         .selected_text(bound_label(settings.bound))

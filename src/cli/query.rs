@@ -25,8 +25,8 @@ pub struct QueryCommand {
     /// Use frames A..B of the query (end exclusive).
     #[arg(long, value_name = "A..B", value_parser = parse_frames)]
     pub query_frames: Option<(usize, usize)>,
-    /// How many nearest motions.
-    #[arg(short = 'k', default_value_t = 1, conflicts_with = "range")]
+    /// How many nearest motions (the same default as the explorer's k).
+    #[arg(short = 'k', default_value_t = 10, conflicts_with = "range")]
     pub k: usize,
     /// Every motion within delta instead of the k nearest.
     #[arg(long)]
