@@ -396,6 +396,7 @@ fn a_compared_match_that_drops_out_of_new_results_stays_and_says_so() {
         "Compared: {last_name}, not in the current results"
     ));
     harness.get_by_label_contains("This motion is not in the current results");
+    harness.get_by_label_contains("The search's bound for this motion (cascade LB)");
     // Switching is the person's choice.
     harness
         .get_by_role_and_label(Role::Button, "Compare the first match instead")

@@ -290,19 +290,23 @@ fn notes(ui: &mut Ui, comparison: &Comparison, results: &Results, scan: &ScanBou
             ui.label("The query's own motion: left out of the search, it has no bound.");
         }
         Some(o) => {
+            let whose = if listed {
+                "The ranked list's bound for this motion"
+            } else {
+                "The search's bound for this motion"
+            };
             let agrees = (o.lower_bound - total).abs() <= 0.05 + 1e-6 * total.abs();
             let text = if agrees {
                 format!(
-                    "The ranked list's bound for this motion ({name}), {:.1} {unit}, is the \
-                     “scan bound” total below.",
+                    "{whose} ({name}), {:.1} {unit}, is the “scan bound” total below.",
                     o.lower_bound
                 )
             } else {
                 format!(
-                    "The ranked list's bound for this motion ({name}) is {:.1} {unit}; the \
-                     “scan bound” total below is {total:.1} {unit}: the scan's first pass \
-                     rounds values outwards, and a candidate it settled early keeps that \
-                     first, coarser bound.",
+                    "{whose} ({name}) is {:.1} {unit}; the “scan bound” total below is \
+                     {total:.1} {unit}: the search stops a bound once it rules the motion out, \
+                     its first pass rounds values outwards, and a motion it settled early keeps \
+                     that first, coarser bound.",
                     o.lower_bound
                 )
             };

@@ -133,10 +133,10 @@ fn progress_row(ui: &mut Ui, search: &Search) {
             } else {
                 "no search running"
             };
-            ui.add_sized(
-                size,
-                egui::Label::new(egui::RichText::new(idle).weak()).truncate(),
-            );
+            let layout = egui::Layout::left_to_right(egui::Align::Center);
+            ui.allocate_ui_with_layout(size, layout, |ui| {
+                ui.add(egui::Label::new(egui::RichText::new(idle).weak()).truncate());
+            });
         }
     }
 }
