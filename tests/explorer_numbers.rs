@@ -299,11 +299,12 @@ fn the_label_filter_shows_each_labels_count() {
             .value()
             .unwrap()
     };
-    assert_eq!(combo(&harness), "all labels (35)");
+    assert_eq!(combo(&harness), "all (35)");
     harness
         .get_by_role_and_label(Role::ComboBox, "label")
         .click();
     harness.run_steps(2);
+    harness.get_by_label("all labels (35)");
     for (label, n) in labels.iter().zip(&counts) {
         harness.get_by_label(&format!("{label} ({n})"));
     }

@@ -63,8 +63,9 @@ impl LibraryPanel {
             .labelled_by(label.id);
         });
         let all = library.clips.len();
+        // Short, so that it and its label fit a narrow panel.
         let selected = if self.label_filter.is_empty() {
-            format!("all labels ({all})")
+            format!("all ({all})")
         } else {
             let n = label_counts(library, std::slice::from_ref(&self.label_filter));
             format!(
