@@ -533,3 +533,39 @@ fn on_bandai1_the_ranked_lists_bound_is_the_comparisons_scan_bound_total() {
     assert_eq!(exact, 0.0);
     harness.get_by_label_contains("LB_KL exact reads 0.0 on 10 of 10 curves");
 }
+
+#[test]
+fn in_every_bound_mode_the_comparison_rebuilds_the_ranked_lists_bound() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "walk_normal_001.bvh");
+    for (option, name) in [
+        ("keogh (exact)", "LB_Keogh"),
+        ("lowe (exact LB_Keogh_Lowe)", "LB_KL exact"),
+        ("kim (exact)", "LB_Kim"),
+        ("lowe-paper (approximate, the paper's)", "LB_KL paper"),
+        ("cascade (exact, fastest)", "cascade LB"),
+    ] {
+        harness
+            .get_by_role_and_label(Role::ComboBox, "bound")
+            .click();
+        harness.run_steps(2);
+        harness.get_by_label(option).click();
+        settle(&mut harness);
+        // The list's header names the bound; the comparison of the first match rebuilds it.
+        let left = panel_left(&harness);
+        let header = format!("{name} °");
+        assert!(
+            harness
+                .get_all_by_role_and_label(Role::Button, &header)
+                .any(|n| n.rect().left() >= left),
+            "no header {header}"
+        );
+        let m = harness.state().results().unwrap().result.matches[0];
+        let first = name_of(&harness, m.motion);
+        click_match(&mut harness, &first);
+        harness.get_by_label_contains(&format!(
+            "The ranked list's bound for this motion ({name}), {:.1} °, is the “scan bound” total below.",
+            m.lower_bound
+        ));
+    }
+}
