@@ -14,8 +14,8 @@ use mocurve::curve::envelope::Envelope;
 use mocurve::curve::geometry::outlier_area;
 use mocurve::curve::simplify::{lowe, lowe_upper};
 use mocurve::search::bounds::{
-    SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper, lb_kim,
-    lb_segment_means, lb_time_aware,
+    SegmentMeans, TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg,
+    lb_kim, lb_segment_means, lb_time_aware,
 };
 use mocurve::search::dtw::cdtw;
 use mocurve::search::index::{CurveFeatures, SEGMENT};
@@ -100,8 +100,11 @@ fn kernels(c: &mut Criterion) {
         group.bench_function(id("lb_keogh_lowe_paper"), |b| {
             b.iter(|| lb_keogh_lowe_paper(black_box(&v.lowe), black_box(&q.lowe)))
         });
-        group.bench_function(id("lb_keogh_lowe_exact"), |b| {
-            b.iter(|| lb_keogh_lowe(black_box(&v.lowe), black_box(&q.lowe), length, cost))
+        group.bench_function(id("lb_keogh_lowe_full"), |b| {
+            b.iter(|| lb_keogh_lowe_full(black_box(&v.values), black_box(&q.lowe), length, cost))
+        });
+        group.bench_function(id("lb_keogh_lowe_seg"), |b| {
+            b.iter(|| lb_keogh_lowe_seg(black_box(&v.lowe), black_box(&q.lowe), length, cost))
         });
         group.bench_function(id("envelope"), |b| {
             b.iter(|| Envelope::new(black_box(&q.values), r))

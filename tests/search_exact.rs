@@ -58,6 +58,7 @@ fn every_exact_bound_returns_the_brute_force_ranking() {
         BoundMode::Kim,
         BoundMode::Keogh,
         BoundMode::Lowe,
+        BoundMode::LoweSeg,
         BoundMode::Cascade,
     ];
     for length in [32, 128, 512] {
@@ -136,6 +137,7 @@ fn exact_bounds_hold_for_the_other_costs_too() {
                 BoundMode::Kim,
                 BoundMode::Keogh,
                 BoundMode::Lowe,
+                BoundMode::LoweSeg,
                 BoundMode::Cascade,
             ] {
                 let (got, _) = run(&index, q, 3, bound, cost);
@@ -193,6 +195,7 @@ fn range_queries_return_what_brute_force_returns() {
             BoundMode::Kim,
             BoundMode::Keogh,
             BoundMode::Lowe,
+            BoundMode::LoweSeg,
             BoundMode::Cascade,
         ] {
             let got = run(bound);

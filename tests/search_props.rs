@@ -11,9 +11,10 @@ mod common;
 
 use mocurve::curve::envelope::Envelope;
 use mocurve::curve::geometry::{Polyline, outlier_area, outlier_area_direct};
-use mocurve::curve::simplify::{lowe, lowe_lower, lowe_upper};
+use mocurve::curve::simplify::{lowe, lowe_lower, lowe_upper, segment_errors};
 use mocurve::search::bounds::{
-    LoweShape, TimeLevels, lb_keogh, lb_keogh_lowe, lb_kim, lb_time_aware,
+    LoweShape, TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg,
+    lb_kim, lb_time_aware,
 };
 use mocurve::search::dtw::{Tails, cdtw, cdtw_lanes, cdtw_rows, cdtw_sum, naive_dtw, warping_path};
 use mocurve::search::params::band_radius;
@@ -48,7 +49,7 @@ fn shape(values: &[f64], r: usize, sigma_e: f64, sigma_c: f64) -> LoweShape {
     let l = lowe_lower(&env.lower, sigma_e);
     LoweShape {
         curve: Polyline::from_indices(&c.indices, values),
-        curve_error: c.max_error,
+        segment_errors: segment_errors(values, &c.indices),
         upper: Polyline::from_indices(&u.indices, &env.upper),
         lower: Polyline::from_indices(&l.indices, &env.lower),
     }
@@ -86,17 +87,7 @@ fn check_bounds(a: &[f64], b: &[f64], epsilon: f64) -> Result<(), TestCaseError>
             levels + tol >= lb_keogh(&ea, b, cost, f64::INFINITY),
             "levels below keogh"
         );
-        for (sigma_e, sigma_c) in [(5.0, 10.0), (1.0, 2.0), (15.0, 20.0)] {
-            let (sa, sb) = (shape(a, r, sigma_e, sigma_c), shape(b, r, sigma_e, sigma_c));
-            let exact = lb_keogh_lowe(&sb, &sa, m, cost);
-            prop_assert!(exact <= d + tol, "lowe exact {exact} > {d}");
-            if cost != CostMode::Squared {
-                prop_assert!(
-                    exact <= lb_keogh(&ea, b, cost, f64::INFINITY) + tol,
-                    "area bound above sampled keogh"
-                );
-            }
-        }
+        check_lowe_forms(a, b, r, cost, d)?;
         // Symmetry, and the kernels agree to the bit.
         prop_assert_eq!(d, cdtw(b, a, r, cost, f64::INFINITY));
         prop_assert_eq!(d, cdtw_rows(a, b, r, cost, f64::INFINITY));
@@ -108,6 +99,98 @@ fn check_bounds(a: &[f64], b: &[f64], epsilon: f64) -> Result<(), TestCaseError>
         prop_assert_eq!(cdtw(a, b, r, cost, d), d);
     }
     Ok(())
+}
+
+/// ∫ max(f, 0) over [t0, t1] for f linear, by bisection wherever f changes sign (40 levels,
+/// then the trapezoid): a numerical integral that does not use the crossing formula.
+fn positive_integral(t0: f64, f0: f64, t1: f64, f1: f64, depth: u32) -> f64 {
+    if (f0 >= 0.0) == (f1 >= 0.0) || depth == 0 {
+        return (t1 - t0) * (f0.max(0.0) + f1.max(0.0)) / 2.0;
+    }
+    let (tm, fm) = ((t0 + t1) / 2.0, (f0 + f1) / 2.0);
+    positive_integral(t0, f0, tm, fm, depth - 1) + positive_integral(tm, fm, t1, f1, depth - 1)
+}
+
+/// The outlier area of the full curve `v` against `upper`, `lower`, integrated numerically over
+/// 16 subintervals per unit interval.
+fn dense_outlier_area(v: &[f64], upper: &Polyline, lower: &Polyline) -> f64 {
+    let at = |t: f64| {
+        let i = (t.floor() as usize).min(v.len().saturating_sub(2));
+        let x = t - i as f64;
+        let c = v[i] + (v[(i + 1).min(v.len() - 1)] - v[i]) * x;
+        (c - upper.value_at(t), lower.value_at(t) - c)
+    };
+    let steps = 16 * (v.len() - 1);
+    let h = 1.0 / 16.0;
+    (0..steps)
+        .map(|s| {
+            let (t0, t1) = (s as f64 * h, (s + 1) as f64 * h);
+            let (a, b) = (at(t0), at(t1));
+            positive_integral(t0, a.0, t1, b.0, 40) + positive_integral(t0, a.1, t1, b.1, 40)
+        })
+        .sum()
+}
+
+/// The exact LB_Keogh_Lowe forms of SPEC §7 for curve `b` against the envelope of `a`: (b) ≤ (a)
+/// ≤ LB_Keogh ≤ cDTW, (b) at or above the global-correction form, and (a) equal to a numerical
+/// integral.
+fn check_lowe_forms(
+    a: &[f64],
+    b: &[f64],
+    r: usize,
+    cost: CostMode,
+    d: f64,
+) -> Result<(), TestCaseError> {
+    let m = a.len();
+    let tol = 1e-9 * d.max(1.0);
+    let keogh = lb_keogh(&Envelope::new(a, r), b, cost, f64::INFINITY);
+    prop_assert!(keogh <= d + tol, "keogh {keogh} > {d}");
+    for (sigma_e, sigma_c) in [(5.0, 10.0), (1.0, 2.0), (15.0, 20.0)] {
+        let (sa, sb) = (shape(a, r, sigma_e, sigma_c), shape(b, r, sigma_e, sigma_c));
+        let full = lb_keogh_lowe_full(b, &sa, m, cost);
+        let seg = lb_keogh_lowe_seg(&sb, &sa, m, cost);
+        let what = format!("m {m} r {r} {cost:?} sigmas {sigma_e}/{sigma_c}");
+        prop_assert!(full >= 0.0 && seg >= 0.0, "{what}");
+        prop_assert!(full <= keogh + tol, "{what}: (a) {full} > LB_Keogh {keogh}");
+        prop_assert!(seg <= full + tol, "{what}: (b) {seg} > (a) {full}");
+        let span = (m - 1) as f64;
+        let error = sb.segment_errors.iter().copied().fold(0.0, f64::max);
+        let global = (lb_keogh_lowe_paper(&sb, &sa) - error * span).max(0.0);
+        let global = if cost == CostMode::Squared {
+            global * global / m as f64
+        } else {
+            global
+        };
+        prop_assert!(
+            seg + tol >= global,
+            "{what}: (b) {seg} < global form {global}"
+        );
+        if cost == CostMode::Abs {
+            let dense = dense_outlier_area(b, &sa.upper, &sa.lower);
+            prop_assert!(
+                (full - dense).abs() <= 1e-9 * dense.max(1.0),
+                "{what}: merge walk {full} vs numerical {dense}"
+            );
+            let direct = outlier_area_direct(&Polyline::from_samples(b), &sa.upper, &sa.lower);
+            prop_assert!(
+                (full - direct).abs() <= 1e-9 * direct.max(1.0),
+                "{what}: {full} vs {direct}"
+            );
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn the_exact_lb_keogh_lowe_forms_hold_at_lengths_32_to_1024((a, b) in pair(32..=1024), epsilon in prop_oneof![Just(0.05), Just(0.2), 0.0..0.5f64]) {
+        let r = band_radius(epsilon, a.len());
+        for cost in COSTS {
+            check_lowe_forms(&a, &b, r, cost, cdtw(&a, &b, r, cost, f64::INFINITY))?;
+        }
+    }
 }
 
 proptest! {
@@ -255,7 +338,7 @@ fn bounds_hold_on_real_curves() {
         .iter()
         .map(|f| mocurve::library::load_clip(&dir.join(f), &Default::default()).unwrap())
         .collect();
-    for m in [32, 128, 256] {
+    for m in [32, 128, 256, 1024] {
         let params = IndexParams {
             length: m,
             ..IndexParams::default()
@@ -267,7 +350,8 @@ fn bounds_hold_on_real_curves() {
         for (x, fa) in features.iter().enumerate() {
             for fb in &features[x + 1..] {
                 for k in 0..10 {
-                    for epsilon in [0.05, 0.2, 0.6] {
+                    let epsilons: &[f64] = if m < 1024 { &[0.05, 0.2, 0.6] } else { &[0.2] };
+                    for &epsilon in epsilons {
                         check_bounds(&fa.curves[k].values, &fb.curves[k].values, epsilon).unwrap();
                     }
                 }

@@ -7,7 +7,7 @@ use super::QuerySpec;
 use super::jobs::Job;
 use crate::curve::BoneAngleCurves;
 use crate::curve::geometry::Polyline;
-use crate::search::bounds::{lb_keogh, lb_keogh_lowe, lb_keogh_lowe_paper};
+use crate::search::bounds::{lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg};
 use crate::search::dtw::{WarpingPath, cdtw, warping_path};
 use crate::search::index::CurveFeatures;
 use crate::search::{CostMode, IndexParams};
@@ -42,7 +42,10 @@ pub struct CurveComparison {
     pub candidate: CurveFeatures,
     pub lb_keogh: f64,
     pub lb_keogh_lowe_paper: f64,
+    /// The exact LB_Keogh_Lowe, SPEC §7 form (a): the full curve against Û, L̂.
     pub lb_keogh_lowe: f64,
+    /// The exact LB_Keogh_Lowe, SPEC §7 form (b): V̄ less the per-segment correction.
+    pub lb_keogh_lowe_seg: f64,
     pub cdtw: f64,
 }
 
@@ -54,7 +57,8 @@ impl CurveComparison {
         Self {
             lb_keogh: lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY),
             lb_keogh_lowe_paper: lb_keogh_lowe_paper(&c.lowe, &q.lowe),
-            lb_keogh_lowe: lb_keogh_lowe(&c.lowe, &q.lowe, m, cost),
+            lb_keogh_lowe: lb_keogh_lowe_full(&c.values, &q.lowe, m, cost),
+            lb_keogh_lowe_seg: lb_keogh_lowe_seg(&c.lowe, &q.lowe, m, cost),
             cdtw: cdtw(&q.values, &c.values, params.band(), cost, f64::INFINITY),
             query: q,
             candidate: c,

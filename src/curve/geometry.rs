@@ -151,6 +151,29 @@ pub fn outlier_area(curve: &Polyline, upper: &Polyline, lower: &Polyline) -> f64
     ((s2(upper, curve) + s2(curve, lower) - s1(upper, lower)) / 2.0).max(0.0)
 }
 
+/// The outlier area ∫ max(V - U, 0) + max(L - V, 0) of V, the polyline through every sample of
+/// `values` (times 0, 1, ...), against polylines U and L whose vertices are at sample times (as
+/// simplified envelopes' are): one walk over the unit intervals, crossings integrated exactly.
+/// O(m + |U| + |L|), no allocation (SPEC §7 form (a)).
+pub fn outlier_area_of_samples(values: &[f64], upper: &Polyline, lower: &Polyline) -> f64 {
+    let (mut above, mut below) = (0.0, 0.0);
+    let (mut cu, mut cl) = (0usize, 0usize);
+    let mut last: Option<(f64, f64)> = None;
+    for (i, &v) in values.iter().enumerate() {
+        let t = i as f64;
+        let d = (
+            v - upper.value_from(&mut cu, t),
+            lower.value_from(&mut cl, t) - v,
+        );
+        if let Some((a0, b0)) = last {
+            above += positive_area(a0, d.0, 1.0);
+            below += positive_area(b0, d.1, 1.0);
+        }
+        last = Some(d);
+    }
+    above + below
+}
+
 /// The same outlier area by direct integration of the positive parts (for checking formula 4).
 pub fn outlier_area_direct(curve: &Polyline, upper: &Polyline, lower: &Polyline) -> f64 {
     let mut above = 0.0;

@@ -62,15 +62,29 @@ fn split(n: usize, mut choose: impl FnMut(usize, usize) -> Option<usize>) -> Vec
 
 /// The largest |p_i - polyline(i)| over all samples.
 pub fn max_vertical_error(curve: &[f64], indices: &[usize]) -> f64 {
-    let mut worst: f64 = 0.0;
-    for pair in indices.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let (pa, pb) = (curve[a], curve[b]);
-        for (offset, &p) in curve.get(a..=b).unwrap_or(&[]).iter().enumerate() {
-            worst = worst.max((p - chord(a, pa, b, pb, a + offset)).abs());
-        }
-    }
-    worst
+    segment_errors(curve, indices)
+        .into_iter()
+        .fold(0.0, f64::max)
+}
+
+/// Per segment of the simplified polyline (between consecutive kept indices), the largest
+/// |p_i - polyline(i)| over the samples it spans: e_s of SPEC §7's form (b). Both the curve and
+/// the polyline are linear between samples, so this is the largest distance on the segment.
+pub fn segment_errors(curve: &[f64], indices: &[usize]) -> Vec<f64> {
+    indices
+        .windows(2)
+        .map(|pair| {
+            let (a, b) = (pair[0], pair[1]);
+            let (pa, pb) = (curve[a], curve[b]);
+            curve
+                .get(a..=b)
+                .unwrap_or(&[])
+                .iter()
+                .enumerate()
+                .map(|(offset, &p)| (p - chord(a, pa, b, pb, a + offset)).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect()
 }
 
 /// Lowe simplification (SPEC §6.1): in each interval keep the point farthest from the chord by

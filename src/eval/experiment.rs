@@ -7,7 +7,9 @@ use crate::curve::BoneAngleCurves;
 use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
 use crate::eval::dataset::build_set;
 use crate::rng::SplitMix64;
-use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_paper};
+use crate::search::bounds::{
+    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg,
+};
 use crate::search::{
     BoundMode, CostMode, IndexParams, MotionFeatures, NoSink, QueryKind, ScanOptions, ScanResult,
     SearchError, SearchIndex, scan,
@@ -43,11 +45,12 @@ impl Default for ExperimentConfig {
 }
 
 /// The modes each query runs with, brute force first (the oracle).
-pub const MODES: [BoundMode; 6] = [
+pub const MODES: [BoundMode; 7] = [
     BoundMode::None,
     BoundMode::Kim,
     BoundMode::Keogh,
     BoundMode::Lowe,
+    BoundMode::LoweSeg,
     BoundMode::Cascade,
     BoundMode::LowePaper,
 ];
@@ -108,6 +111,14 @@ pub struct TightnessRow {
     pub time_levels: f64,
     /// The paper's LB_Keogh_Lowe (not a guaranteed bound: it can exceed cDTW).
     pub lowe_paper: f64,
+    /// The exact LB_Keogh_Lowe, SPEC §7 form (a): S(V, Û, L̂).
+    pub lowe_full: f64,
+    /// The exact LB_Keogh_Lowe, SPEC §7 form (b): S(V̄, Û, L̂) less the per-segment correction.
+    pub lowe_seg: f64,
+    /// Mean of bound / LB_Keogh over the pairs with LB_Keogh > 0: paper form, (a), (b).
+    pub paper_over_keogh: f64,
+    pub full_over_keogh: f64,
+    pub seg_over_keogh: f64,
     /// Mean nearest-neighbour distance over the mean distance: how far the nearest stands out.
     pub nearest_over_mean: f64,
 }
@@ -330,7 +341,11 @@ impl LengthRun<'_> {
 struct TightnessSums {
     keogh: f64,
     levels: f64,
-    lowe: f64,
+    /// Paper form, (a), (b): sums of bound / cDTW.
+    lowe: [f64; 3],
+    /// The same over LB_Keogh, and the pairs where LB_Keogh > 0.
+    over_keogh: [f64; 3],
+    keogh_pairs: usize,
     pairs: usize,
     nearest_over_mean: f64,
     scratch: Vec<f64>,
@@ -357,14 +372,23 @@ impl TightnessSums {
                 continue;
             };
             let candidate = &index.motions[c];
-            let (mut k, mut t, mut l) = (0.0, 0.0, 0.0);
+            let m = index.params.length;
+            let (mut k, mut t, mut l) = (0.0, 0.0, [0.0; 3]);
             for ((qc, cc), lv) in query.curves.iter().zip(&candidate.curves).zip(&levels) {
                 k += lb_keogh(&qc.envelope, &cc.values, CostMode::Paper, f64::INFINITY);
                 t += lv.bound(&cc.values, CostMode::Paper, &mut self.scratch);
-                l += lb_keogh_lowe_paper(&cc.lowe, &qc.lowe);
+                l[0] += lb_keogh_lowe_paper(&cc.lowe, &qc.lowe);
+                l[1] += lb_keogh_lowe_full(&cc.values, &qc.lowe, m, CostMode::Paper);
+                l[2] += lb_keogh_lowe_seg(&cc.lowe, &qc.lowe, m, CostMode::Paper);
             }
             self.keogh += k / d;
-            self.lowe += l / d;
+            for ((sum, over), bound) in self.lowe.iter_mut().zip(&mut self.over_keogh).zip(l) {
+                *sum += bound / d;
+                if k > 0.0 {
+                    *over += bound / k;
+                }
+            }
+            self.keogh_pairs += usize::from(k > 0.0);
             self.levels += t / d;
             self.pairs += 1;
             sum += d;
@@ -382,7 +406,12 @@ impl TightnessSums {
             band,
             keogh: self.keogh / self.pairs.max(1) as f64,
             time_levels: self.levels / self.pairs.max(1) as f64,
-            lowe_paper: self.lowe / self.pairs.max(1) as f64,
+            lowe_paper: self.lowe[0] / self.pairs.max(1) as f64,
+            lowe_full: self.lowe[1] / self.pairs.max(1) as f64,
+            lowe_seg: self.lowe[2] / self.pairs.max(1) as f64,
+            paper_over_keogh: self.over_keogh[0] / self.keogh_pairs.max(1) as f64,
+            full_over_keogh: self.over_keogh[1] / self.keogh_pairs.max(1) as f64,
+            seg_over_keogh: self.over_keogh[2] / self.keogh_pairs.max(1) as f64,
             nearest_over_mean: self.nearest_over_mean / queries.max(1) as f64,
         }
     }

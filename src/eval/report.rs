@@ -386,13 +386,26 @@ fn tightness_section(md: &mut String, results: &ExperimentResults) {
     let _ = writeln!(
         md,
         "\n## Tightness: mean LB / cDTW over every (query, candidate) pair\n\n\
-         | length | band r | LB_Keogh | LB_Keogh_Lowe (paper) | time-aware (levelled) | nearest / mean distance |\n|---:|---:|---:|---:|---:|---:|"
+         LB_Keogh_Lowe in three forms (SPEC §7): the paper's S(V̄, Û, L̂) (not a bound: it can \
+         exceed cDTW), the exact (a) S(V, Û, L̂) and the exact (b) S(V̄, Û, L̂) less Σ e_s·len_s; \
+         in brackets each over LB_Keogh.\n\n\
+         | length | band r | LB_Keogh | paper form | (a) full | (b) per-segment | time-aware (levelled) | nearest / mean distance |\n|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for t in &results.tightness {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            t.length, t.band, t.keogh, t.lowe_paper, t.time_levels, t.nearest_over_mean
+            "| {} | {} | {:.3} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {:.3} |",
+            t.length,
+            t.band,
+            t.keogh,
+            t.lowe_paper,
+            t.paper_over_keogh,
+            t.lowe_full,
+            t.full_over_keogh,
+            t.lowe_seg,
+            t.seg_over_keogh,
+            t.time_levels,
+            t.nearest_over_mean
         );
     }
     if let (Some(first), Some(last)) = (results.tightness.first(), results.tightness.last())

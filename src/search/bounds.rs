@@ -3,7 +3,9 @@
 
 use super::params::CostMode;
 use crate::curve::envelope::Envelope;
-use crate::curve::geometry::{Polyline, outlier_area};
+
+mod lowe;
+pub use lowe::{LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg};
 
 /// LB_Kim with first and last points: every warping path holds (0,0) and (m-1,m-1), where
 /// the time term is zero.
@@ -124,44 +126,6 @@ pub fn lb_time_aware(q: &[f64], v: &[f64], r: usize, cost: CostMode, abandon_abo
         }
     }
     sum
-}
-
-/// The simplified form of a curve or envelope that LB_Keogh_Lowe works on.
-#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct LoweShape {
-    /// Lowe-simplified curve (sigma_c) and its largest vertical error e.
-    pub curve: Polyline,
-    pub curve_error: f64,
-    /// Modified-Lowe simplified upper and lower envelopes (sigma_e).
-    pub upper: Polyline,
-    pub lower: Polyline,
-}
-
-/// The paper's LB_Keogh_Lowe (SPEC §7): the outlier area S(V̄, Û, L̂) of one curve's simplified
-/// form against the other's simplified envelope. NOT a guaranteed lower bound.
-pub fn lb_keogh_lowe_paper(candidate: &LoweShape, envelope_of: &LoweShape) -> f64 {
-    outlier_area(&candidate.curve, &envelope_of.upper, &envelope_of.lower)
-}
-
-/// The exact LB_Keogh_Lowe (SPEC §7): max(0, S(V̄, Û, L̂) - e_V * span), a true lower bound of
-/// LB_Keogh and so of cDTW. With the squared cost the area bounds the sum of outside distances,
-/// and by Cauchy-Schwarz its square over m bounds the sum of their squares.
-pub fn lb_keogh_lowe(
-    candidate: &LoweShape,
-    envelope_of: &LoweShape,
-    m: usize,
-    cost: CostMode,
-) -> f64 {
-    let span = match (candidate.curve.t.first(), candidate.curve.t.last()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
-    let area =
-        (lb_keogh_lowe_paper(candidate, envelope_of) - candidate.curve_error * span).max(0.0);
-    match cost {
-        CostMode::Squared => area * area / m.max(1) as f64,
-        CostMode::Paper | CostMode::Abs => area,
-    }
 }
 
 /// A relaxation of the time-aware bound that costs O(m log r) per candidate instead of
@@ -528,7 +492,7 @@ mod tests {
     }
 
     #[test]
-    fn the_exact_lb_keogh_lowe_is_below_lb_keogh() {
+    fn the_exact_lb_keogh_lowe_forms_are_below_lb_keogh_and_ordered() {
         let mut rng = SplitMix64::new(16);
         for m in [8, 32, 100] {
             for (sigma_envelope, sigma_curve) in [(0.5, 1.0), (5.0, 10.0)] {
@@ -542,10 +506,12 @@ mod tests {
                     let q = CurveFeatures::new(walk(&mut rng, m, 6.0), &params);
                     let c = CurveFeatures::new(walk(&mut rng, m, 6.0), &params);
                     for cost in COSTS {
-                        let lowe = lb_keogh_lowe(&c.lowe, &q.lowe, m, cost);
+                        let full = lb_keogh_lowe_full(&c.values, &q.lowe, m, cost);
+                        let seg = lb_keogh_lowe_seg(&c.lowe, &q.lowe, m, cost);
                         let keogh = lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY);
-                        assert!(lowe >= 0.0);
-                        assert!(below(lowe, keogh), "{cost:?} m={m}: {lowe} > {keogh}");
+                        assert!(seg >= 0.0);
+                        assert!(below(full, keogh), "{cost:?} m={m}: {full} > {keogh}");
+                        assert!(below(seg, full), "{cost:?} m={m}: {seg} > {full}");
                     }
                 }
             }
@@ -564,9 +530,13 @@ mod tests {
         let above = CurveFeatures::new(vec![105.0; 16], &params);
         let area = lb_keogh_lowe_paper(&above.lowe, &flat.lowe);
         assert!((area - 1500.0).abs() < 1e-9, "{area}");
+        // A flat curve is its own simplification (no correction), and its full polyline has
+        // the same area.
         assert_eq!(
-            lb_keogh_lowe(&above.lowe, &flat.lowe, 16, CostMode::Abs),
+            lb_keogh_lowe_seg(&above.lowe, &flat.lowe, 16, CostMode::Abs),
             area
         );
+        let full = lb_keogh_lowe_full(&above.values, &flat.lowe, 16, CostMode::Abs);
+        assert!((full - area).abs() < 1e-9, "{full}");
     }
 }

@@ -7,7 +7,7 @@ use super::params::{IndexParams, SearchError};
 use crate::curve::BoneAngleCurves;
 use crate::curve::envelope::Envelope;
 use crate::curve::geometry::Polyline;
-use crate::curve::simplify::{lowe, lowe_lower, lowe_upper};
+use crate::curve::simplify::{lowe, lowe_lower, lowe_upper, segment_errors};
 use rayon::prelude::*;
 
 pub use super::scan::first_pass::{FirstPass, SEGMENT, SUMMARY};
@@ -29,7 +29,7 @@ impl CurveFeatures {
         let lower = lowe_lower(&envelope.lower, params.sigma_envelope);
         let lowe = LoweShape {
             curve: Polyline::from_indices(&curve.indices, &values),
-            curve_error: curve.max_error,
+            segment_errors: segment_errors(&values, &curve.indices),
             upper: Polyline::from_indices(&upper.indices, &envelope.upper),
             lower: Polyline::from_indices(&lower.indices, &envelope.lower),
         };
@@ -64,6 +64,7 @@ impl CurveFeatures {
             + p(&self.lowe.curve)
             + p(&self.lowe.upper)
             + p(&self.lowe.lower)
+            + f(&self.lowe.segment_errors)
     }
 }
 

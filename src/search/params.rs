@@ -59,8 +59,12 @@ pub enum BoundMode {
     Kim,
     /// LB_Keogh, the larger of the envelope on the query and on the candidate.
     Keogh,
-    /// LB_Keogh_Lowe in its exact form (SPEC §7), both orientations.
+    /// The exact LB_Keogh_Lowe of SPEC §7 form (a), S(V, Û, L̂) with the full curve, both
+    /// orientations.
     Lowe,
+    /// The exact LB_Keogh_Lowe of SPEC §7 form (b), S(V̄, Û, L̂) minus the per-segment
+    /// correction, both orientations.
+    LoweSeg,
     /// The paper's LB_Keogh_Lowe in its sequential scan: approximate, may drop true answers.
     LowePaper,
     /// Cheap bounds order the scan; LB_Keogh and the time-aware bound prune each candidate
@@ -70,11 +74,12 @@ pub enum BoundMode {
 }
 
 impl BoundMode {
-    pub const ALL: [BoundMode; 6] = [
+    pub const ALL: [BoundMode; 7] = [
         BoundMode::None,
         BoundMode::Kim,
         BoundMode::Keogh,
         BoundMode::Lowe,
+        BoundMode::LoweSeg,
         BoundMode::LowePaper,
         BoundMode::Cascade,
     ];
@@ -90,6 +95,7 @@ impl BoundMode {
             BoundMode::Kim => "kim",
             BoundMode::Keogh => "keogh",
             BoundMode::Lowe => "lowe",
+            BoundMode::LoweSeg => "lowe-seg",
             BoundMode::LowePaper => "lowe-paper",
             BoundMode::Cascade => "cascade",
         }

@@ -10,8 +10,9 @@ use std::path::PathBuf;
 
 /// The first bytes of every index file.
 pub const MAGIC: &[u8; 8] = b"MOCURVEX";
-/// The format version; an index of another version is rebuilt.
-pub const VERSION: u32 = 4;
+/// The format version; an index of another version is rebuilt (5: the per-segment errors of
+/// the simplified curves, SPEC §7 form (b)).
+pub const VERSION: u32 = 5;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,7 +5,9 @@
 use super::stages::{Stages, VisitBound};
 use super::{QueryKind, ScanOptions};
 use crate::curve::Envelope;
-use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe, lb_keogh_steps};
+use crate::search::bounds::{
+    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
+};
 use crate::search::dtw::{Tails, cdtw, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
 use crate::search::params::{BoundMode, CostMode};
@@ -87,8 +89,12 @@ impl<'a> Setup<'a> {
                 continue;
             };
             *slot = match self.stages.order {
-                super::stages::OrderBound::Lowe => lb_keogh_lowe(&c.lowe, &q.lowe, m, cost)
-                    .max(lb_keogh_lowe(&q.lowe, &c.lowe, m, cost)),
+                super::stages::OrderBound::LoweFull => {
+                    lb_keogh_lowe_full(&c.values, &q.lowe, m, cost)
+                        .max(lb_keogh_lowe_full(&q.values, &c.lowe, m, cost))
+                }
+                super::stages::OrderBound::LoweSeg => lb_keogh_lowe_seg(&c.lowe, &q.lowe, m, cost)
+                    .max(lb_keogh_lowe_seg(&q.lowe, &c.lowe, m, cost)),
                 _ => lb_keogh(&q.envelope, &c.values, cost, f64::INFINITY).max(lb_keogh(
                     &c.envelope,
                     &q.values,

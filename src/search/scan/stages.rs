@@ -20,8 +20,10 @@ pub(super) enum OrderBound {
     /// LB_Keogh with the envelope on either side, the larger (SPEC §4), from each candidate's
     /// features.
     Keogh,
-    /// The exact LB_Keogh_Lowe in both orientations, the larger (SPEC §7).
-    Lowe,
+    /// The exact LB_Keogh_Lowe of SPEC §7 form (a) in both orientations, the larger.
+    LoweFull,
+    /// The exact LB_Keogh_Lowe of SPEC §7 form (b) in both orientations, the larger.
+    LoweSeg,
 }
 
 /// How the k nearest neighbours' threshold is found before the visits begin (beyond the
@@ -106,7 +108,8 @@ impl Stages {
                 },
                 visit: Vec::new(),
             },
-            BoundMode::Lowe => Self::by_features(OrderBound::Lowe),
+            BoundMode::Lowe => Self::by_features(OrderBound::LoweFull),
+            BoundMode::LoweSeg => Self::by_features(OrderBound::LoweSeg),
             // Keogh; brute force and the paper's scan do not order.
             BoundMode::Keogh | BoundMode::None | BoundMode::LowePaper => {
                 Self::by_features(OrderBound::Keogh)
@@ -235,6 +238,7 @@ mod tests {
             (BoundMode::Kim, true, EarlyThreshold::Sampled),
             (BoundMode::Keogh, false, EarlyThreshold::None),
             (BoundMode::Lowe, false, EarlyThreshold::None),
+            (BoundMode::LoweSeg, false, EarlyThreshold::None),
         ] {
             let options = ScanOptions {
                 bound,
