@@ -207,7 +207,8 @@ fn every_column_header_says_what_it_holds_when_hovered() {
         ("LB_Keogh C", "with the candidate's envelope"),
         ("time-aware", "counts the |i − j| term"),
         ("scan bound", "its total is the ranked list's bound"),
-        ("LB_KL exact", "usually exceeds the outlier area"),
+        ("LB_KL (a)", "full candidate curve outside"),
+        ("LB_KL (b)", "less Σ e_s × len_s"),
         ("LB_KL paper", "Not a guaranteed lower bound"),
         ("cDTW", "The total is the match's distance"),
     ] {
@@ -520,7 +521,7 @@ fn on_bandai1_the_ranked_lists_bound_is_the_comparisons_scan_bound_total() {
         "The ranked list's bound for this motion (cascade LB), {bound:.1} °, is the “scan bound” total below."
     ));
     let comparison = harness.state().comparison().unwrap();
-    let [keogh, exact, _, cdtw] = comparison.totals;
+    let [keogh, full, seg, _, cdtw] = comparison.totals;
     // LB_Keogh on the query's envelope alone is far lower: the time-aware bound makes the rest.
     assert!((keogh - 3387.5).abs() < 0.05, "{keogh}");
     let distance = harness.state().results().unwrap().result.matches[0].distance;
@@ -529,9 +530,65 @@ fn on_bandai1_the_ranked_lists_bound_is_the_comparisons_scan_bound_total() {
         harness.query_all_by_label(&format!("{bound:.1}")).count() >= 2,
         "the list's bound and the scan bound total read the same"
     );
-    // The exact LB_Keogh_Lowe: 0.0 on the walk pair, and the view says why.
-    assert_eq!(exact, 0.0);
-    harness.get_by_label_contains("LB_KL exact reads 0.0 on 10 of 10 curves");
+    // The exact LB_Keogh_Lowe forms: (b) <= (a) <= LB_Keogh.
+    assert!(
+        seg <= full + 1e-9 && full <= keogh + 1e-9,
+        "{seg} {full} {keogh}"
+    );
+}
+
+/// Issue 17: two different actions (the demo's walk and slow bow, as the issue looked at them):
+/// on every curve whose paper LB_Keogh_Lowe is not zero, the exact form (a) is not zero either,
+/// and stays below LB_Keogh and cDTW; (b) stays below (a).
+#[test]
+fn the_exact_lb_keogh_lowe_is_not_zero_where_the_papers_is_and_below_lb_keogh() {
+    let mut harness = harness(Source::Demo);
+    run_query_on(&mut harness, "walk_normal_001.bvh");
+    let bow = harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .infos()
+        .iter()
+        .position(|c| c.name == "bow_slow_001.bvh")
+        .unwrap();
+    harness.state_mut().compare(bow);
+    settle(&mut harness);
+    let comparison = harness.state().comparison().unwrap();
+    assert_eq!(comparison.key.candidate, bow);
+    let mut nonzero = 0;
+    for (c, view) in comparison.curves.iter().enumerate() {
+        let n = &view.numbers;
+        let tol = 1e-9 * n.cdtw.max(1.0);
+        assert!(
+            n.lb_keogh_lowe <= n.lb_keogh + tol,
+            "curve {c}: (a) above LB_Keogh"
+        );
+        assert!(n.lb_keogh <= n.cdtw + tol, "curve {c}");
+        assert!(
+            n.lb_keogh_lowe_seg <= n.lb_keogh_lowe + tol,
+            "curve {c}: (b) above (a)"
+        );
+        if n.lb_keogh_lowe_paper > 1e-6 {
+            assert!(
+                n.lb_keogh_lowe > 0.0,
+                "curve {c}: (a) is 0 where the paper's is {}",
+                n.lb_keogh_lowe_paper
+            );
+            nonzero += 1;
+        }
+    }
+    assert!(
+        nonzero >= 5,
+        "most curves of a walk against a bow lie outside: {nonzero}"
+    );
+    let [keogh, full, seg, paper, _] = comparison.totals;
+    eprintln!("walk vs bow: LB_Keogh {keogh:.1}, paper {paper:.1}, (a) {full:.1}, (b) {seg:.1}");
+    assert!(
+        full > 0.5 * paper,
+        "(a) {full} is no longer vacuous beside the paper's {paper}"
+    );
 }
 
 #[test]
@@ -540,7 +597,8 @@ fn in_every_bound_mode_the_comparison_rebuilds_the_ranked_lists_bound() {
     run_query_on(&mut harness, "walk_normal_001.bvh");
     for (option, name) in [
         ("keogh (exact)", "LB_Keogh"),
-        ("lowe (exact LB_Keogh_Lowe)", "LB_KL exact"),
+        ("lowe (exact LB_Keogh_Lowe, full curve)", "LB_KL (a)"),
+        ("lowe-seg (exact LB_Keogh_Lowe, per segment)", "LB_KL (b)"),
         ("kim (exact)", "LB_Kim"),
         ("lowe-paper (approximate, the paper's)", "LB_KL paper"),
         ("cascade (exact, fastest)", "cascade LB"),

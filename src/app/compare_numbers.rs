@@ -1,13 +1,13 @@
 //! The comparison view's numbers: every curve's bounds and cDTW with their totals, each column
 //! saying what it holds and in which unit; the bound the ranked list showed for this match,
 //! rebuilt curve by curve (the "scan bound" column) so that the two can be checked against each
-//! other; and why the exact LB_Keogh_Lowe reads 0.0 where it does.
+//! other; and the exact LB_Keogh_Lowe in both forms beside the paper's.
 
 use super::Results;
 use super::comparison::{Comparison, CurveComparison};
 use super::skeleton_view::curve_color;
 use super::units;
-use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe, lb_kim};
+use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_kim};
 use crate::search::{BoundMode, CostMode, Stage};
 use egui::{RichText, Ui};
 use std::hash::{Hash, Hasher};
@@ -49,7 +49,10 @@ impl ScanBounds {
                 BoundMode::Keogh => n.lb_keogh.max(on_candidate),
                 BoundMode::Lowe => n
                     .lb_keogh_lowe
-                    .max(lb_keogh_lowe(&q.lowe, &c.lowe, m, cost)),
+                    .max(lb_keogh_lowe_full(&q.values, &c.lowe, m, cost)),
+                BoundMode::LoweSeg => n
+                    .lb_keogh_lowe_seg
+                    .max(lb_keogh_lowe_seg(&q.lowe, &c.lowe, m, cost)),
                 BoundMode::Kim => lb_kim(&q.values, &c.values, cost),
                 BoundMode::None => 0.0,
                 BoundMode::LowePaper => n.lb_keogh_lowe_paper,
@@ -93,7 +96,7 @@ fn scan_bounds(ui: &Ui, comparison: &Comparison, bound: BoundMode) -> Arc<ScanBo
 }
 
 /// The table's columns: header and tooltip.
-fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 8] {
+fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 9] {
     let unit = units::unit(cost);
     let scan = units::bound_name(bound);
     [
@@ -128,13 +131,21 @@ fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 8] {
             ),
         ),
         (
-            "LB_KL exact",
+            "LB_KL (a)",
             format!(
-                "The exact LB_Keogh_Lowe as computed now (SPEC §7): max(0, S(V', U', L') − \
-                 e_V × span), in {unit}. The one global correction e_V × span (the simplified \
-                 curve's largest error times the whole span) usually exceeds the outlier area, \
-                 so it reads 0.0 on most curves: SPEC §7 calls this form vacuous at the paper's \
-                 sigmas, and a tighter exact form is to replace it. Hover a value for its parts"
+                "The exact LB_Keogh_Lowe, form (a) of SPEC §7: S(V, U', L'), the area of the \
+                 full candidate curve outside the query's simplified envelope, in {unit}; a \
+                 guaranteed lower bound (never above LB_Keogh), shaded in the plot in its own \
+                 colour. `--bound lowe`"
+            ),
+        ),
+        (
+            "LB_KL (b)",
+            format!(
+                "The exact LB_Keogh_Lowe, form (b) of SPEC §7: S(V', U', L') less Σ e_s × len_s, \
+                 each segment's largest error of the simplified candidate times its length, in \
+                 {unit}; a guaranteed lower bound, cheaper than (a) and at most (a). \
+                 `--bound lowe-seg`. Hover a value for its parts"
             ),
         ),
         (
@@ -155,19 +166,21 @@ fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 8] {
     ]
 }
 
-/// The exact LB_Keogh_Lowe's parts for one curve: the area, the correction, the result.
+/// Form (b)'s parts for one curve: the area, the per-segment correction, the result.
 fn exact_parts(n: &CurveComparison) -> String {
     let c = &n.candidate.lowe;
-    let span = match (c.curve.t.first(), c.curve.t.last()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
+    let correction: f64 = c
+        .curve
+        .t
+        .windows(2)
+        .zip(&c.segment_errors)
+        .map(|(t, e)| e * (t[1] - t[0]))
+        .sum();
     format!(
-        "area S(V', U', L') {:.1} − e_V × span = {:.2} × {span:.0} = {:.1}, so {:.1}",
+        "area S(V', U', L') {:.1} − Σ e_s × len_s {correction:.1} over {} segments, so {:.1}",
         n.lb_keogh_lowe_paper,
-        c.curve_error,
-        c.curve_error * span,
-        n.lb_keogh_lowe
+        c.segment_errors.len(),
+        n.lb_keogh_lowe_seg
     )
 }
 
@@ -194,7 +207,7 @@ pub fn numbers_grid(
                 .show(ui, |ui| {
                     egui::Grid::new("per curve")
                         .striped(true)
-                        .num_columns(8)
+                        .num_columns(9)
                         .show(ui, |ui| clicked = rows(ui, comparison, k, &scan, bound));
                 });
         });
@@ -231,12 +244,13 @@ fn rows(
         value(ui, scan.keogh_candidate.get(c).copied());
         value(ui, scan.time_aware.as_ref().and_then(|t| t.get(c).copied()));
         value(ui, scan.scan.get(c).copied());
-        value(ui, Some(n.lb_keogh_lowe)).on_hover_text(exact_parts(n));
+        value(ui, Some(n.lb_keogh_lowe));
+        value(ui, Some(n.lb_keogh_lowe_seg)).on_hover_text(exact_parts(n));
         value(ui, Some(n.lb_keogh_lowe_paper));
         value(ui, Some(n.cdtw));
         ui.end_row();
     }
-    let [keogh, exact, paper, cdtw] = comparison.totals;
+    let [keogh, full, seg, paper, cdtw] = comparison.totals;
     let sum = |v: &[f64]| v.iter().sum::<f64>();
     ui.strong("total");
     for total in [
@@ -244,7 +258,8 @@ fn rows(
         Some(sum(&scan.keogh_candidate)),
         scan.time_aware.as_deref().map(sum),
         Some(sum(&scan.scan)),
-        Some(exact),
+        Some(full),
+        Some(seg),
         Some(paper),
         Some(cdtw),
     ] {
@@ -258,7 +273,7 @@ fn rows(
 }
 
 /// What the numbers mean for this match: whether it is among the current results, the ranked
-/// list's bound against the scan bound total, and why the exact LB_Keogh_Lowe reads 0.0.
+/// list's bound against the scan bound total.
 fn notes(ui: &mut Ui, comparison: &Comparison, results: &Results, scan: &ScanBounds) {
     let key = &comparison.key;
     let warn = ui.visuals().warn_fg_color;
@@ -315,28 +330,4 @@ fn notes(ui: &mut Ui, comparison: &Comparison, results: &Results, scan: &ScanBou
         }
         None => {}
     }
-    exact_note(ui, comparison);
-}
-
-/// Why the exact LB_Keogh_Lowe reads 0.0 on the curves where it does.
-fn exact_note(ui: &mut Ui, comparison: &Comparison) {
-    let zero = comparison
-        .curves
-        .iter()
-        .filter(|c| c.numbers.lb_keogh_lowe == 0.0 && c.numbers.lb_keogh_lowe_paper > 0.0)
-        .count();
-    if zero == 0 {
-        return;
-    }
-    ui.label(format!(
-        "LB_KL exact reads 0.0 on {zero} of {} curves: its one correction e_V × span exceeds \
-         the outlier area there (hover a value for its parts).",
-        comparison.curves.len()
-    ))
-    .on_hover_text(
-        "The exact form subtracts from the area S(V', U', L') the simplified candidate's largest \
-         error e_V times the whole span (up to sigma curve × (m − 1)), which is exact but \
-         vacuous at the paper's sigmas (SPEC §7). A tighter exact form (the full curve or \
-         per-segment errors) is to replace it.",
-    );
 }

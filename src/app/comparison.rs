@@ -132,8 +132,9 @@ pub struct Comparison {
     pub curves: Vec<CurveView>,
     /// The curve to show first: the largest outlier area (else the largest cDTW).
     pub largest: usize,
-    /// LB_Keogh, LB_Keogh_Lowe (exact), LB_Keogh_Lowe (paper), cDTW summed over the curves.
-    pub totals: [f64; 4],
+    /// LB_Keogh, LB_Keogh_Lowe exact (a) and (b), LB_Keogh_Lowe (paper), cDTW summed over the
+    /// curves.
+    pub totals: [f64; 5],
 }
 
 fn polyline_points(p: &Polyline) -> Vec<PlotPoint> {
@@ -234,6 +235,7 @@ impl Comparison {
         let totals = [
             total(|c| c.lb_keogh),
             total(|c| c.lb_keogh_lowe),
+            total(|c| c.lb_keogh_lowe_seg),
             total(|c| c.lb_keogh_lowe_paper),
             total(|c| c.cdtw),
         ];

@@ -70,10 +70,14 @@ impl Settings {
 }
 
 /// The bound modes as the menu lists them, with what each is.
-pub const BOUNDS: [(BoundMode, &str); 6] = [
+pub const BOUNDS: [(BoundMode, &str); 7] = [
     (BoundMode::Cascade, "cascade (exact, fastest)"),
     (BoundMode::Keogh, "keogh (exact)"),
-    (BoundMode::Lowe, "lowe (exact LB_Keogh_Lowe)"),
+    (BoundMode::Lowe, "lowe (exact LB_Keogh_Lowe, full curve)"),
+    (
+        BoundMode::LoweSeg,
+        "lowe-seg (exact LB_Keogh_Lowe, per segment)",
+    ),
     (BoundMode::Kim, "kim (exact)"),
     (BoundMode::None, "none (brute force)"),
     (

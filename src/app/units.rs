@@ -63,7 +63,8 @@ pub fn bound_name(bound: BoundMode) -> &'static str {
     match bound {
         BoundMode::Cascade => "cascade LB",
         BoundMode::Keogh => "LB_Keogh",
-        BoundMode::Lowe => "LB_KL exact",
+        BoundMode::Lowe => "LB_KL (a)",
+        BoundMode::LoweSeg => "LB_KL (b)",
         BoundMode::Kim => "LB_Kim",
         BoundMode::None => "no bound",
         BoundMode::LowePaper => "LB_KL paper",
@@ -93,9 +94,14 @@ pub fn bound_help(bound: BoundMode, cost: CostMode) -> String {
         BoundMode::Keogh => "LB_Keogh (SPEC §4) summed over the curves, per curve the larger \
              of the envelope on the query and on the candidate."
             .into(),
-        BoundMode::Lowe => "The exact LB_Keogh_Lowe (SPEC §7) summed over the curves, per \
-             curve the larger of the two orientations. Its correction e_V × span often exceeds \
-             the outlier area, and then it is 0."
+        BoundMode::Lowe => "The exact LB_Keogh_Lowe, form (a) of SPEC §7, summed over the \
+             curves, per curve the larger of the two orientations: the area of the full curve \
+             outside the other's simplified envelope."
+            .into(),
+        BoundMode::LoweSeg => "The exact LB_Keogh_Lowe, form (b) of SPEC §7, summed over the \
+             curves, per curve the larger of the two orientations: the simplified curve's area \
+             outside the other's simplified envelope, less each segment's error times its \
+             length."
             .into(),
         BoundMode::Kim => {
             "LB_Kim (SPEC §4): the cost of the first and of the last samples, which every \
