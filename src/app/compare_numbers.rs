@@ -7,7 +7,9 @@ use super::Results;
 use super::comparison::{Comparison, CurveComparison};
 use super::skeleton_view::curve_color;
 use super::units;
-use crate::search::bounds::{TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_kim};
+use crate::search::bounds::{
+    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_kim, segment_correction,
+};
 use crate::search::{BoundMode, CostMode, Stage};
 use egui::{RichText, Ui};
 use std::hash::{Hash, Hasher};
@@ -169,13 +171,7 @@ fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 9] {
 /// Form (b)'s parts for one curve: the area, the per-segment correction, the result.
 fn exact_parts(n: &CurveComparison) -> String {
     let c = &n.candidate.lowe;
-    let correction: f64 = c
-        .curve
-        .t
-        .windows(2)
-        .zip(&c.segment_errors)
-        .map(|(t, e)| e * (t[1] - t[0]))
-        .sum();
+    let correction = segment_correction(c);
     format!(
         "area S(V', U', L') {:.1} − Σ e_s × len_s {correction:.1} over {} segments, so {:.1}",
         n.lb_keogh_lowe_paper,

@@ -59,13 +59,18 @@ pub fn lb_keogh_lowe_seg(
     m: usize,
     cost: CostMode,
 ) -> f64 {
-    let correction: f64 = candidate
+    let area =
+        (lb_keogh_lowe_paper(candidate, envelope_of) - segment_correction(candidate)).max(0.0);
+    area_for_cost(area, m, cost)
+}
+
+/// Form (b)'s correction Σ_s e_s·len_s over the segments of the simplified curve.
+pub fn segment_correction(shape: &LoweShape) -> f64 {
+    shape
         .curve
         .t
         .windows(2)
-        .zip(&candidate.segment_errors)
+        .zip(&shape.segment_errors)
         .map(|(t, e)| e * (t[1] - t[0]))
-        .sum();
-    let area = (lb_keogh_lowe_paper(candidate, envelope_of) - correction).max(0.0);
-    area_for_cost(area, m, cost)
+        .sum()
 }
