@@ -1,11 +1,13 @@
 //! Lower bounds of cDTW (SPEC §4, §7): LB_Kim, LB_Keogh, the time-aware bound for the paper's
-//! cost, and LB_Keogh_Lowe in the paper's (approximate) and the exact form.
+//! cost, and LB_Keogh_Lowe in the paper's (approximate) and the two exact forms.
 
 use super::params::CostMode;
 use crate::curve::envelope::Envelope;
 
 mod lowe;
-pub use lowe::{LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg};
+pub use lowe::{
+    LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg, segment_correction,
+};
 
 /// LB_Kim with first and last points: every warping path holds (0,0) and (m-1,m-1), where
 /// the time term is zero.
