@@ -67,6 +67,16 @@ pub fn lb_keogh(envelope: &Envelope, v: &[f64], cost: CostMode, abandon_above: f
     sum
 }
 
+/// LB_Keogh's sum of `v` against `hi`/`lo` in the cost's terms (squared distances for the
+/// squared cost), with no abandoning: [`outside_sum`] for the inner loops of other searches.
+pub(crate) fn outside_cost(v: &[f64], hi: &[f64], lo: &[f64], cost: CostMode) -> f64 {
+    if cost == CostMode::Squared {
+        outside_sum::<true>(v, hi, lo)
+    } else {
+        outside_sum::<false>(v, hi, lo)
+    }
+}
+
 /// Sum of the (squared) distances of v outside [lo, hi], in eight partial sums so that the
 /// additions do not wait on each other (and vectorise).
 #[multiversion::multiversion(targets("x86_64+avx2+avx", "x86_64+sse4.2"))]

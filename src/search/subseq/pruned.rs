@@ -232,22 +232,33 @@ impl<'a> Search<'a> {
             stats.pruned_by_bound += 1;
             return;
         }
-        // Per curve, the larger of LB_Keogh both ways; their sum against the threshold.
+        // LB_Keogh of the window against the query's envelope, curve after curve, abandoned
+        // once past the threshold: it prunes most windows alone (the take's envelope, wider,
+        // gives the smaller bound), so the other way is computed only for those it leaves.
         scratch.bounds.clear();
-        let (mut columns, mut rows) = (0.0, 0.0);
-        let envelopes = self.query_envelopes.iter().zip(&self.take_envelopes[take]);
-        for ((q, c), (query_env, take_env)) in p.query.iter().zip(curves).zip(envelopes) {
+        let mut columns = 0.0;
+        for (c, query_env) in curves.iter().zip(&self.query_envelopes) {
             let window = &c[start..start + n];
             let column = outside(window, &query_env.upper, &query_env.lower, cost);
+            columns += column;
+            scratch.bounds.push(column);
+            if columns > limit {
+                stats.pruned_by_bound += 1;
+                return;
+            }
+        }
+        // Then the query against the take's envelope; per curve the larger of the two.
+        let mut rows = 0.0;
+        let envelopes = p.query.iter().zip(&self.take_envelopes[take]);
+        for ((q, take_env), bound) in envelopes.zip(scratch.bounds.iter_mut()) {
             let (upper, lower) = (
                 &take_env.upper[start..start + n],
                 &take_env.lower[start..start + n],
             );
             let row = outside(q, upper, lower, cost);
-            columns += column;
             rows += row;
-            scratch.bounds.push(column.max(row));
-            if columns > limit || rows > limit {
+            *bound = bound.max(row);
+            if rows > limit {
                 stats.pruned_by_bound += 1;
                 return;
             }
@@ -350,18 +361,11 @@ impl<'a> Search<'a> {
     }
 }
 
-/// The cost of the distance from `x` to [lo, hi].
-#[inline(always)]
-fn term(x: f64, hi: f64, lo: f64, cost: CostMode) -> f64 {
-    cost.value_cost(crate::search::bounds::outside(x, lo, hi))
-}
-
-/// LB_Keogh's sum (SPEC §4) of `v` against the envelope `upper`/`lower`.
+/// LB_Keogh's sum (SPEC §4) of `v` against the envelope `upper`/`lower`, in eight partial sums
+/// (vectorised): a bound summed in another order than the distances, which the pruning's
+/// tolerance allows for.
 fn outside(v: &[f64], upper: &[f64], lower: &[f64], cost: CostMode) -> f64 {
-    v.iter()
-        .zip(upper.iter().zip(lower))
-        .map(|(&x, (&hi, &lo))| term(x, hi, lo, cost))
-        .sum()
+    crate::search::bounds::outside_cost(v, upper, lower, cost)
 }
 
 /// [`find`] with no progress and no cancel: for tests and tools.
