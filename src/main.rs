@@ -49,7 +49,8 @@ fn gui(args: &GuiArgs) -> anyhow::Result<u8> {
     use mocurve::app::script::StartQuery;
     use mocurve::cli::StartView;
     let options = mocurve::app::RunOptions {
-        open: args.open.clone(),
+        open: args.open.first().cloned(),
+        also_open: args.open.iter().skip(1).cloned().collect(),
         cache_dir: args.cache.dir(),
         query: args.query.clone().map(|file| StartQuery {
             file,

@@ -76,6 +76,13 @@ impl Clips {
         }
     }
 
+    /// Names the clips anew, in order (a library of several folders names each by its folder).
+    pub fn rename(&mut self, names: Vec<String>) {
+        for (info, name) in self.infos.iter_mut().zip(names) {
+            info.name = name;
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.infos.len()
     }

@@ -19,6 +19,9 @@ fn purpose(request: DialogRequest) -> &'static str {
         DialogRequest::OpenFile => "open a file",
         DialogRequest::OpenFolder => "open a folder",
         DialogRequest::Export(_) => "export the matches",
+        DialogRequest::AddFolder => "add a folder",
+        DialogRequest::SaveMapping => "save the mapping",
+        DialogRequest::ExportBvh => "export the frames as BVH",
     }
 }
 
@@ -29,6 +32,11 @@ fn instead(request: DialogRequest) -> &'static str {
             "drop a file or folder on the window, or start with `mocurve --open PATH`"
         }
         DialogRequest::Export(_) => "`mocurve query --json` writes the same matches",
+        DialogRequest::AddFolder => "start with `mocurve --open A --open B`",
+        DialogRequest::SaveMapping => {
+            "copy the mapping file's text shown in the rig panel into a file for `--mapping FILE`"
+        }
+        DialogRequest::ExportBvh => "run the explorer where a file dialog can open",
     }
 }
 
@@ -69,7 +77,15 @@ pub fn rfd_opener() -> Opener {
             DialogRequest::OpenFile => dialog
                 .add_filter("motion files", &["bvh", "amc"])
                 .pick_file(),
-            DialogRequest::OpenFolder => dialog.pick_folder(),
+            DialogRequest::OpenFolder | DialogRequest::AddFolder => dialog.pick_folder(),
+            DialogRequest::SaveMapping => dialog
+                .add_filter("mapping files", &["toml", "json"])
+                .set_file_name("mapping.toml")
+                .save_file(),
+            DialogRequest::ExportBvh => dialog
+                .add_filter("BVH files", &["bvh"])
+                .set_file_name("frames.bvh")
+                .save_file(),
             DialogRequest::Export(format) => dialog
                 .set_file_name(format!("matches.{}", format.extension()))
                 .save_file(),
@@ -158,16 +174,33 @@ impl Dialogs {
             DialogRequest::OpenFile | DialogRequest::OpenFolder => {
                 explorer.open(Source::Path(path));
             }
+            DialogRequest::AddFolder => explorer.add_folder(path),
             DialogRequest::Export(format) => {
-                let Some(text) = explorer.export_text(format) else {
-                    explorer.set_status("No matches to export.".into());
-                    return;
-                };
-                explorer.set_status(match std::fs::write(&path, text) {
-                    Ok(()) => format!("Exported the matches to {}", path.display()),
-                    Err(e) => format!("Could not write {}: {e}", path.display()),
-                });
+                let text = explorer
+                    .export_text(format)
+                    .ok_or_else(|| "No matches to export.".to_string());
+                write_file(explorer, &path, text, "the matches");
+            }
+            DialogRequest::SaveMapping => {
+                let text = explorer.mapping_file_text();
+                write_file(explorer, &path, text, "the mapping");
+            }
+            DialogRequest::ExportBvh => {
+                let text = explorer.bvh_export_text();
+                write_file(explorer, &path, text, "the frames");
             }
         }
     }
+}
+
+/// Writes `text` (or says why there is none) to `path`, saying what happened in the status
+/// line.
+fn write_file(explorer: &mut Explorer, path: &Path, text: Result<String, String>, what: &str) {
+    explorer.set_status(match text {
+        Err(why) => why,
+        Ok(text) => match std::fs::write(path, text) {
+            Ok(()) => format!("Exported {what} to {}", path.display()),
+            Err(e) => format!("Could not write {}: {e}", path.display()),
+        },
+    });
 }

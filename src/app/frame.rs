@@ -164,6 +164,7 @@ impl Explorer {
                 View::Comparison => self.comparison_view(ui),
             }
         });
+        self.rig_window(&ctx);
         self.search.debounce(now, &self.settings, &ctx);
         self.announce_search(&ctx);
         if self.load_job.is_some() || self.search.is_busy() {
@@ -308,6 +309,7 @@ impl Explorer {
                 ui.menu_button("File", |ui| self.file_menu(ui));
                 ui.menu_button("View", |ui| {
                     ui.checkbox(&mut self.performance.open, "Performance");
+                    ui.checkbox(&mut self.rig.open, "Rig hierarchy");
                 });
                 ui.separator();
                 ui.label(&self.status);
@@ -325,7 +327,11 @@ impl Explorer {
         if ui.button("Open the demo library").clicked() {
             self.open(Source::Demo);
         }
+        if ui.button("Add folder…").clicked() {
+            self.dialog = Some(DialogRequest::AddFolder);
+        }
         ui.separator();
+        self.bvh_menu(ui);
         let has_results = self.search.results().is_some();
         for (format, label) in [
             (Format::Csv, "Export matches as CSV…"),

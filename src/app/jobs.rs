@@ -86,6 +86,8 @@ pub enum Source {
     Demo,
     /// A motion file or a folder.
     Path(PathBuf),
+    /// Several files or folders as one library (clips named by their folder).
+    Folders(Vec<PathBuf>),
 }
 
 impl Source {
@@ -93,6 +95,7 @@ impl Source {
         match self {
             Source::Demo => "embedded demo library".into(),
             Source::Path(p) => p.display().to_string(),
+            Source::Folders(paths) => super::folders::describe(paths),
         }
     }
 }
@@ -202,6 +205,17 @@ impl LoadJob {
         params: IndexParams,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> Result<Self, String> {
+        Self::start_with(source, LoadOptions::default(), cache, params, wake)
+    }
+
+    /// [`LoadJob::start`] with the files read by `options` (a user mapping, say).
+    pub fn start_with(
+        source: Source,
+        options: LoadOptions,
+        cache: Option<FeatureCache>,
+        params: IndexParams,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> Result<Self, String> {
         let progress = Arc::new(Progress::default());
         let job_source = source.clone();
         let job_progress = Arc::clone(&progress);
@@ -215,7 +229,7 @@ impl LoadJob {
                     job_progress.done.store(done, Ordering::Relaxed);
                     job_wake();
                 };
-                load(&job_source, cache, params, &report)
+                load(&job_source, options, cache, params, &report)
             },
             move || wake(),
         )?;
@@ -243,16 +257,19 @@ impl LoadJob {
 
 fn load(
     source: &Source,
+    options: LoadOptions,
     cache: Option<FeatureCache>,
     params: IndexParams,
     report: &(dyn Fn(usize, usize) + Sync),
 ) -> Opened {
-    let options = LoadOptions::default();
     match (source, cache) {
+        (Source::Folders(roots), cache) => {
+            super::folders::load(roots, options, cache, params, report)
+        }
         (Source::Demo, _) => {
             let n = crate::library::demo::FILES.len();
             report(0, n);
-            let library = crate::library::demo::library();
+            let library = crate::library::demo::library_with(&options);
             report(n, n);
             Opened::parsed(library)
         }

@@ -9,11 +9,13 @@
 //! wraps it in an eframe window with persistence and the native file dialogs (which tests never
 //! open: the UI only asks for one, see [`Explorer::take_dialog`]).
 
+pub mod bvh_export;
 pub mod clips;
 pub mod compare_panel;
 pub mod comparison;
 pub mod dialogs;
 pub mod export;
+pub mod folders;
 mod frame;
 pub mod jobs;
 pub mod library_panel;
@@ -23,6 +25,7 @@ pub mod motion_panel;
 pub mod params_panel;
 pub mod performance;
 pub mod query;
+pub mod rig_panel;
 pub mod script;
 mod shell;
 pub mod skeleton_view;
@@ -67,6 +70,12 @@ pub enum DialogRequest {
     OpenFile,
     OpenFolder,
     Export(Format),
+    /// File › Add folder…: another folder's clips into the open library.
+    AddFolder,
+    /// The rig panel's mapping file.
+    SaveMapping,
+    /// Frames of a motion as BVH ([`bvh_export`]).
+    ExportBvh,
 }
 
 /// The central view.
@@ -104,6 +113,8 @@ pub struct Explorer {
     announced_search: u64,
     /// View › Performance.
     performance: performance::FrameTimes,
+    /// View › Rig hierarchy, the mapping the library is read with, the BVH export asked for.
+    rig: rig_panel::Rig,
 }
 
 /// Reading the state (tests and the shell).
@@ -267,6 +278,7 @@ impl Explorer {
             cache: None,
             announced_search: 0,
             performance: performance::FrameTimes::default(),
+            rig: rig_panel::Rig::default(),
         }
     }
 
@@ -283,7 +295,8 @@ impl Explorer {
         let wake = ctx.clone();
         self.status = format!("Opening {}", source.describe());
         let params = self.settings.params;
-        match LoadJob::start(source, self.cache.clone(), params, move || {
+        let options = self.rig.load_options();
+        match LoadJob::start_with(source, options, self.cache.clone(), params, move || {
             wake.request_repaint();
         }) {
             Ok(job) => self.load_job = Some(job),
@@ -306,6 +319,7 @@ impl Explorer {
         let cached_index = opened.index.take();
         self.settings.last_path = match &source {
             Source::Path(p) => Some(p.clone()),
+            Source::Folders(roots) => roots.first().cloned(),
             Source::Demo => None,
         };
         let mut loaded = Loaded::new(source, opened);

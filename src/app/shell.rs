@@ -62,6 +62,8 @@ struct Screenshot {
 pub struct RunOptions {
     /// A file or folder to open (None: the last library, else the demo).
     pub open: Option<PathBuf>,
+    /// More files or folders, opened with `open` as one library.
+    pub also_open: Vec<PathBuf>,
     /// The folder of the feature indexes (None: folders are parsed at every open).
     pub cache_dir: Option<PathBuf>,
     /// A clip of the library to run as the query once it has loaded.
@@ -215,7 +217,8 @@ impl Shell {
         if let Some(epsilon) = options.epsilon {
             settings.params.epsilon = epsilon;
         }
-        let source = start_source(options.open, &settings);
+        let paths = options.open.into_iter().chain(options.also_open).collect();
+        let source = super::folders::start_sources(paths, &settings);
         let mut explorer = Explorer::new(source, settings);
         explorer.set_cache(options.cache_dir.map(FeatureCache::new));
         let scripted = options.query.is_some() || options.view.is_some();

@@ -100,9 +100,10 @@ impl Command {
 /// Where the explorer starts.
 #[derive(Args, Debug, Clone, Default)]
 pub struct GuiArgs {
-    /// Open this file or folder in the explorer instead of the last library or the demo.
+    /// Open this file or folder in the explorer instead of the last library or the demo;
+    /// given more than once (`--open A --open B`), all of them as one library.
     #[arg(long, value_name = "PATH")]
-    pub open: Option<PathBuf>,
+    pub open: Vec<PathBuf>,
     /// Once the library has loaded, run this clip of it (its path or file name) as the query
     /// and open the comparison with the first match.
     #[arg(long, value_name = "FILE")]

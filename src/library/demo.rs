@@ -15,9 +15,14 @@ pub const NAME: &str = "demo";
 
 /// Loads the embedded demo library.
 pub fn library() -> Library {
+    library_with(&LoadOptions::default())
+}
+
+/// Loads the embedded demo library with `options` (a user mapping, say).
+pub fn library_with(options: &LoadOptions) -> Library {
     let sources: Vec<(PathBuf, &str)> = FILES
         .iter()
         .map(|(name, text)| (PathBuf::from(NAME).join(name), *text))
         .collect();
-    Library::from_texts(&sources, &parse_labels(LABELS), &LoadOptions::default())
+    Library::from_texts(&sources, &parse_labels(LABELS), options)
 }

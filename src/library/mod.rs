@@ -8,6 +8,7 @@ pub mod clip;
 pub mod demo;
 pub mod folder;
 pub mod labels;
+pub mod multi;
 pub mod takes;
 
 pub use clip::{Clip, LoadOptions, load_clip};

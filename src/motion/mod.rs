@@ -4,6 +4,7 @@
 pub mod acclaim;
 pub mod bvh;
 pub mod error;
+pub mod export;
 pub mod kinematics;
 pub mod load;
 pub mod mapping;

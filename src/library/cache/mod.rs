@@ -123,6 +123,22 @@ impl FeatureCache {
         self.dir.join(format!("{name}-{hash:016x}.idx"))
     }
 
+    /// The index file of a library opened with `options`: [`FeatureCache::file_for`] for the
+    /// default options, else a file of its own per options (a user mapping does not overwrite
+    /// the index of the automatic one).
+    pub fn file_for_options(&self, library: &Path, options: &LoadOptions) -> PathBuf {
+        let file = self.file_for(library);
+        if *options == LoadOptions::default() {
+            return file;
+        }
+        let key = fnv1a(
+            serde_json::to_string(options)
+                .unwrap_or_default()
+                .as_bytes(),
+        );
+        file.with_extension(format!("{key:016x}.idx"))
+    }
+
     fn read(&self, file: &Path) -> Result<Payload, CacheError> {
         match std::fs::read(file) {
             Ok(bytes) => decode(&bytes),

@@ -51,7 +51,7 @@ pub(super) fn open(
     params: IndexParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> CachedLibrary {
-    let file = cache.file_for(library);
+    let file = cache.file_for_options(library, options);
     let absolute = std::fs::canonicalize(library).unwrap_or_else(|_| library.to_path_buf());
     let (mut rebuilt, old) = match stored(cache, &file, &absolute, options) {
         Ok(p) => (None, Some(p)),

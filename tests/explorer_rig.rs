@@ -1,0 +1,464 @@
+//! The rig, the BVH export and libraries of several folders, driven headless with egui_kittest
+//! as a person would (menus, combos, buttons by role and label), with a test's dialog opener:
+//! the rig window's mapping edited, applied and saved, then read back by `mocurve inspect
+//! --mapping`; frames and a match exported as BVH and re-read to the same curves; two folders
+//! opened as one library and searched across.
+
+#![cfg(feature = "gui")]
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
+
+mod common;
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use mocurve::app::dialogs::{Dialogs, Opener};
+use mocurve::app::jobs::Source;
+use mocurve::app::{DialogRequest, Explorer, Settings, View};
+use mocurve::library::cache::FeatureCache;
+use mocurve::library::{LoadOptions, load_clip};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// The explorer with dialogs as the window has them, but a test's opener.
+struct WithDialogs {
+    explorer: Explorer,
+    dialogs: Dialogs,
+}
+
+/// An opener that answers each request with the path given for it and records the requests.
+fn opener(answers: Vec<(DialogRequest, PathBuf)>) -> (Opener, Arc<Mutex<Vec<DialogRequest>>>) {
+    let asked = Arc::new(Mutex::new(Vec::new()));
+    let log = Arc::clone(&asked);
+    let opener: Opener = Arc::new(move |request| {
+        log.lock().unwrap().push(request);
+        answers
+            .iter()
+            .find(|(r, _)| *r == request)
+            .map(|(_, p)| p.clone())
+    });
+    (opener, asked)
+}
+
+fn harness(source: Source, cache: Option<&Path>, opener: Opener) -> Harness<'static, WithDialogs> {
+    let mut explorer = Explorer::new(source, Settings::default());
+    explorer.set_cache(cache.map(FeatureCache::new));
+    let app = WithDialogs {
+        explorer,
+        dialogs: Dialogs::new(opener, Ok(())),
+    };
+    let mut harness = Harness::builder()
+        .with_size([1500.0, 950.0])
+        .build_ui_state(
+            |ui, s: &mut WithDialogs| {
+                s.explorer.ui(ui);
+                s.dialogs.update(&mut s.explorer, ui.ctx());
+            },
+            app,
+        );
+    settle(&mut harness);
+    harness
+}
+
+/// Steps until nothing runs in the background and no dialog is open.
+fn settle(harness: &mut Harness<'static, WithDialogs>) {
+    let started = Instant::now();
+    while {
+        harness.step();
+        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
+    } {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "never settled"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(3);
+}
+
+/// Selects a motion as a person would: types its name into the filter, clicks its row.
+fn select(harness: &mut Harness<'static, WithDialogs>, name: &str) {
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .click();
+    harness.run_steps(1);
+    harness.state_mut().explorer.clear_filter();
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .type_text(name);
+    harness.run_steps(2);
+    harness
+        .get_all_by_role_and_label(Role::Button, name)
+        .next()
+        .unwrap()
+        .click();
+    settle(harness);
+}
+
+fn motion_index(harness: &Harness<'static, WithDialogs>, name: &str) -> usize {
+    let library = harness.state().explorer.library().unwrap();
+    library
+        .clips
+        .infos()
+        .iter()
+        .position(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no motion {name}"))
+}
+
+/// Clicks menu `menu`, then its item whose label contains `item`.
+fn menu(harness: &mut Harness<'static, WithDialogs>, menu: &str, item: &str) {
+    harness.get_by_label(menu).click();
+    harness.run_steps(2);
+    harness.get_by_label_contains(item).click();
+    settle(harness);
+}
+
+/// A folder holding copies of the named bandai1 clips (None without the real data).
+fn bandai_copies(names: &[&str]) -> Option<tempfile::TempDir> {
+    let bandai = common::mocap_dir()?.join("bandai1");
+    let dir = tempfile::tempdir().unwrap();
+    for name in names {
+        std::fs::copy(bandai.join(name), dir.path().join(name)).unwrap();
+    }
+    Some(dir)
+}
+
+const BOW: &str = "dataset-1_bow_active_001.bvh";
+const WALK: &str = "dataset-1_walk_normal_001.bvh";
+const RUN: &str = "dataset-1_run_active_001.bvh";
+
+/// (min, max, mean) of a curve, as `mocurve inspect` sums them.
+fn summary(curve: &[f64]) -> (f64, f64, f64) {
+    let (min, max, sum) = curve.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY, 0.0),
+        |(lo, hi, s), &v| (lo.min(v), hi.max(v), s + v),
+    );
+    (min, max, sum / curve.len().max(1) as f64)
+}
+
+#[test]
+fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
+    let Some(data) = bandai_copies(&[BOW, WALK, RUN]) else {
+        return;
+    };
+    let out = tempfile::tempdir().unwrap();
+    let mapping_file = out.path().join("mapping.toml");
+    let (opener, _) = opener(vec![(DialogRequest::SaveMapping, mapping_file.clone())]);
+    let mut harness = harness(Source::Path(data.path().to_path_buf()), None, opener);
+    select(&mut harness, WALK);
+    let walk = motion_index(&harness, WALK);
+    let automatic = harness.state().explorer.library().unwrap().curves[walk].clone();
+    menu(&mut harness, "View", "Rig hierarchy");
+    harness.get_by_label_contains("Rig of dataset-1_walk_normal_001.bvh: 22 joints");
+    // The automatic mapping, shown beside each canonical joint.
+    harness.get_by_label("automatic: UpperArm_L");
+    harness.get_by_label("automatic: midpoint(UpperLeg_L, UpperLeg_R)");
+    // The left shoulder on the clavicle instead: pick it from the combo.
+    harness
+        .get_by_role_and_label(Role::ComboBox, "l_shoulder")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Shoulder_L")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Apply to the library")
+        .click();
+    settle(&mut harness);
+    let explorer = &harness.state().explorer;
+    let applied = explorer.applied_mapping().expect("a mapping is applied");
+    assert_eq!(applied.0["l_shoulder"], "Shoulder_L");
+    assert_eq!(applied.0["r_shoulder"], "UpperArm_R");
+    assert!(
+        !applied.0.contains_key("root"),
+        "root stays the hips' midpoint"
+    );
+    assert!(
+        explorer
+            .status()
+            .contains("Curves recomputed with the edited mapping")
+    );
+    // The same motion is shown again, its curves recomputed: the left upper arm's angle most
+    // (every angle is to the trunk, whose chest is the shoulders' midpoint).
+    let walk = motion_index(&harness, WALK);
+    assert_eq!(harness.state().explorer.selected(), Some(walk));
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.clips.len(), 3);
+    let edited = library.curves[walk].clone();
+    let names = edited.names().to_vec();
+    let at = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let moved = |k: usize| {
+        edited
+            .curve(k)
+            .iter()
+            .zip(automatic.curve(k))
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(moved(at("l_upper_arm")) > 5.0, "the upper arm moved");
+    assert!(moved(at("l_upper_arm")) > moved(at("r_shin")));
+    // Save mapping… writes the file through the dialog.
+    harness
+        .get_by_role_and_label(Role::Button, "Save mapping…")
+        .click();
+    settle(&mut harness);
+    assert!(
+        harness
+            .state()
+            .explorer
+            .status()
+            .contains("Exported the mapping")
+    );
+    let text = std::fs::read_to_string(&mapping_file).unwrap();
+    assert!(text.contains("l_shoulder = \"Shoulder_L\""), "{text}");
+    // The CLI reads it and finds the curves the app shows.
+    let (code, stdout, stderr) = common::mocurve(&[
+        "inspect",
+        "--json",
+        "--mapping",
+        mapping_file.to_str().unwrap(),
+        data.path().join(WALK).to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let records: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let record = &records[0];
+    assert_eq!(record["mapping"]["l_shoulder"], "Shoulder_L");
+    let curves = record["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), edited.curve_count());
+    for (k, c) in curves.iter().enumerate() {
+        assert_eq!(c["bone"], names[k]);
+        let (min, max, mean) = summary(edited.curve(k));
+        for (cli, app) in [("min_deg", min), ("max_deg", max), ("mean_deg", mean)] {
+            let cli = c[cli].as_f64().unwrap();
+            assert!((cli - app).abs() < 1e-9, "{} {cli} vs {app}", names[k]);
+        }
+    }
+    // Automatic mapping brings the automatic curves back.
+    harness
+        .get_by_role_and_label(Role::Button, "Automatic mapping")
+        .click();
+    settle(&mut harness);
+    assert!(harness.state().explorer.applied_mapping().is_none());
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.curves[motion_index(&harness, WALK)], automatic);
+}
+
+/// Drags across the curves plot from `from` to `to` (fractions of its width).
+fn drag_on_plot(harness: &mut Harness<'static, WithDialogs>, from: f32, to: f32) {
+    let rect = harness.get_by_label("curves plot").rect();
+    let at = |f: f32| egui::pos2(rect.left() + f * rect.width(), rect.center().y);
+    harness.hover_at(at(from));
+    harness.step();
+    harness.drag_at(at(from));
+    harness.step();
+    for k in 1..=6 {
+        harness.hover_at(at(from + (to - from) * k as f32 / 6.0));
+        harness.step();
+    }
+    harness.drop_at(at(to));
+    settle(harness);
+}
+
+#[test]
+fn frames_and_a_match_exported_as_bvh_reload_to_the_same_curves() {
+    let Some(data) = bandai_copies(&[BOW, WALK, RUN]) else {
+        return;
+    };
+    let out = tempfile::tempdir().unwrap();
+    let exported = out.path().join("frames.bvh");
+    let (opener, asked) = opener(vec![(DialogRequest::ExportBvh, exported.clone())]);
+    let mut harness = harness(Source::Path(data.path().to_path_buf()), None, opener);
+    select(&mut harness, WALK);
+    drag_on_plot(&mut harness, 0.2, 0.6);
+    let (a, b) = harness
+        .state()
+        .explorer
+        .selection()
+        .expect("frames selected");
+    assert!(a > 0 && b > a + 10, "selected {a}..{b}");
+    menu(
+        &mut harness,
+        "File",
+        &format!("Export frames {a}..{b} as BVH…"),
+    );
+    assert_eq!(asked.lock().unwrap().as_slice(), [DialogRequest::ExportBvh]);
+    assert!(
+        harness
+            .state()
+            .explorer
+            .status()
+            .contains("Exported the frames to"),
+        "{}",
+        harness.state().explorer.status()
+    );
+    let source = load_clip(&data.path().join(WALK), &LoadOptions::default()).unwrap();
+    let trimmed = load_clip(&exported, &LoadOptions::default()).unwrap();
+    // The same rig, the source's frame time, the frames asked for.
+    assert_eq!(trimmed.motion.frame_count(), b - a);
+    assert_eq!(
+        trimmed.motion.frame_time_secs,
+        source.motion.frame_time_secs
+    );
+    assert_eq!(
+        trimmed.motion.skeleton.joint_names(),
+        source.motion.skeleton.joint_names()
+    );
+    assert_eq!(common::declared_frames(&exported), b - a);
+    let expected = source.curves.slice(a..b);
+    assert_eq!(trimmed.curves.names(), expected.names());
+    for k in 0..expected.curve_count() {
+        for (x, y) in trimmed.curves.curve(k).iter().zip(expected.curve(k)) {
+            assert!((x - y).abs() < 1e-9, "curve {k}: {x} vs {y}");
+        }
+    }
+    // The match the comparison shows, all of it.
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let first = harness.state().explorer.results().unwrap().result.matches[0].motion;
+    harness.state_mut().explorer.compare(first);
+    settle(&mut harness);
+    assert_eq!(harness.state().explorer.view(), View::Comparison);
+    menu(&mut harness, "File", "Export the match as BVH…");
+    let library = harness.state().explorer.library().unwrap();
+    let info = library.clips.info(first).unwrap().clone();
+    let matched = load_clip(&data.path().join(&info.name), &LoadOptions::default()).unwrap();
+    let reread = load_clip(&exported, &LoadOptions::default()).unwrap();
+    assert_eq!(reread.motion.frame_count(), info.frames);
+    assert_eq!(
+        reread.curves, matched.curves,
+        "a BVH rig round-trips exactly"
+    );
+}
+
+/// Copies of the named clips into `dir` with a labels.csv naming each by `label`.
+fn folder_of(dir: &Path, names: &[&str], label: &str) {
+    let bandai = common::mocap_dir().unwrap().join("bandai1");
+    let mut labels = String::from("file,content\n");
+    for name in names {
+        std::fs::copy(bandai.join(name), dir.join(name)).unwrap();
+        labels.push_str(&format!("{name},{label}\n"));
+    }
+    std::fs::write(dir.join("labels.csv"), labels).unwrap();
+}
+
+/// Every file under `dir` (relative paths).
+fn files_under(dir: &Path) -> BTreeSet<PathBuf> {
+    let mut all = BTreeSet::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(d) = pending.pop() {
+        for entry in std::fs::read_dir(&d).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                pending.push(path);
+            } else {
+                all.insert(path.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    all
+}
+
+#[test]
+fn two_folders_open_as_one_library_and_a_query_ranks_across_both() {
+    if common::mocap_dir().is_none() {
+        return;
+    }
+    let root = tempfile::tempdir().unwrap();
+    let (a, b) = (root.path().join("studio_a"), root.path().join("studio_b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    // The same file name in both folders: the names stay distinct by folder.
+    folder_of(&a, &[WALK, BOW, "dataset-1_walk_old_001.bvh"], "from_a");
+    folder_of(&b, &[WALK, RUN, "dataset-1_walk_giant_001.bvh"], "from_b");
+    let before = (files_under(&a), files_under(&b));
+    let cache = root.path().join("cache");
+    let add = root.path().join("studio_b");
+    let (opener, _) = opener(vec![(DialogRequest::AddFolder, add)]);
+    let mut harness = harness(Source::Path(a.clone()), Some(&cache), opener);
+    assert_eq!(harness.state().explorer.library().unwrap().clips.len(), 3);
+    menu(&mut harness, "File", "Add folder…");
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.source, Source::Folders(vec![a.clone(), b.clone()]));
+    assert_eq!(library.clips.len(), 6, "the sum of both folders' clips");
+    let names: Vec<&str> = library
+        .clips
+        .infos()
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    assert!(
+        names.contains(&"studio_a/dataset-1_walk_normal_001.bvh"),
+        "{names:?}"
+    );
+    assert!(
+        names.contains(&"studio_b/dataset-1_walk_normal_001.bvh"),
+        "{names:?}"
+    );
+    // labels.csv per folder.
+    let labels: Vec<Option<&str>> = library
+        .clips
+        .infos()
+        .iter()
+        .map(|c| c.label.as_deref())
+        .collect();
+    assert_eq!(labels.iter().filter(|l| **l == Some("from_a")).count(), 3);
+    assert_eq!(labels.iter().filter(|l| **l == Some("from_b")).count(), 3);
+    // The library panel names each clip by its folder.
+    harness.get_by_label_contains("studio_b — 6 motions, 0 failed");
+    select(&mut harness, "studio_b/dataset-1_walk_giant_001.bvh");
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let explorer = &harness.state().explorer;
+    let results = explorer.results().expect("the query ran");
+    let library = explorer.library().unwrap();
+    let folders: BTreeSet<&str> = results
+        .result
+        .matches
+        .iter()
+        .map(|m| {
+            library
+                .clips
+                .info(m.motion)
+                .unwrap()
+                .name
+                .split('/')
+                .next()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(results.result.matches.len(), 5, "all but the query itself");
+    assert_eq!(folders, BTreeSet::from(["studio_a", "studio_b"]));
+    // Walks come first.
+    let ranked: Vec<&str> = results
+        .result
+        .matches
+        .iter()
+        .map(|m| library.clips.info(m.motion).unwrap().name.as_str())
+        .collect();
+    let walks = ranked.iter().take(2).filter(|n| n.contains("walk")).count();
+    assert_eq!(walks, 2, "{ranked:?}");
+    // One feature index per folder, in the cache folder; nothing written into the folders.
+    let indexes = std::fs::read_dir(&cache).unwrap().count();
+    assert_eq!(indexes, 2, "one index per folder");
+    assert_eq!((files_under(&a), files_under(&b)), before);
+    // The same through the command line's --open A --open B.
+    use clap::Parser as _;
+    let cli = mocurve::cli::Cli::try_parse_from([
+        "mocurve".as_ref(),
+        "--open".as_ref(),
+        a.as_os_str(),
+        "--open".as_ref(),
+        b.as_os_str(),
+    ])
+    .unwrap();
+    assert_eq!(cli.gui.open, [a.clone(), b.clone()]);
+    let source = mocurve::app::folders::start_sources(cli.gui.open, &Settings::default());
+    assert_eq!(source, Source::Folders(vec![a, b]));
+}
