@@ -290,7 +290,7 @@ fn frames_and_a_match_exported_as_bvh_reload_to_the_same_curves() {
             .state()
             .explorer
             .status()
-            .contains("Exported the frames to"),
+            .contains(&format!("Exported frames {a}..{b} of {WALK} to")),
         "{}",
         harness.state().explorer.status()
     );
@@ -461,4 +461,303 @@ fn two_folders_open_as_one_library_and_a_query_ranks_across_both() {
     assert_eq!(cli.gui.open, [a.clone(), b.clone()]);
     let source = mocurve::app::folders::start_sources(cli.gui.open, &Settings::default());
     assert_eq!(source, Source::Folders(vec![a, b]));
+}
+
+/// A CMU-like ASF: (name, parent, direction, length, axis XYZ in degrees, dofs).
+type Bone = (
+    &'static str,
+    &'static str,
+    [f64; 3],
+    f64,
+    [f64; 3],
+    &'static str,
+);
+
+fn asf_bones(axes: bool) -> Vec<Bone> {
+    let a = |x: f64, y: f64, z: f64| if axes { [x, y, z] } else { [0.0; 3] };
+    let d = "rx ry rz";
+    vec![
+        (
+            "lhipjoint",
+            "root",
+            [1.0, -0.3, 0.0],
+            1.0,
+            a(0.0, 0.0, 0.0),
+            "",
+        ),
+        (
+            "lfemur",
+            "lhipjoint",
+            [0.0, -1.0, 0.0],
+            4.0,
+            a(0.0, 0.0, 20.0),
+            d,
+        ),
+        (
+            "ltibia",
+            "lfemur",
+            [0.0, -1.0, 0.0],
+            4.0,
+            a(0.0, 0.0, 20.0),
+            "rx",
+        ),
+        (
+            "lfoot",
+            "ltibia",
+            [0.0, 0.0, 1.0],
+            1.0,
+            a(-90.0, 7.0, 20.0),
+            "rx rz",
+        ),
+        (
+            "rhipjoint",
+            "root",
+            [-1.0, -0.3, 0.0],
+            1.0,
+            a(0.0, 0.0, 0.0),
+            "",
+        ),
+        (
+            "rfemur",
+            "rhipjoint",
+            [0.0, -1.0, 0.0],
+            4.0,
+            a(0.0, 0.0, -20.0),
+            d,
+        ),
+        (
+            "rtibia",
+            "rfemur",
+            [0.0, -1.0, 0.0],
+            4.0,
+            a(0.0, 0.0, -20.0),
+            "rx",
+        ),
+        (
+            "rfoot",
+            "rtibia",
+            [0.0, 0.0, 1.0],
+            1.0,
+            a(-90.0, -7.0, -20.0),
+            "rx rz",
+        ),
+        (
+            "lowerback",
+            "root",
+            [0.0, 1.0, 0.0],
+            2.0,
+            a(0.0, 0.0, 0.0),
+            d,
+        ),
+        (
+            "thorax",
+            "lowerback",
+            [0.0, 1.0, 0.0],
+            2.0,
+            a(0.0, 0.0, 0.0),
+            d,
+        ),
+        (
+            "lclavicle",
+            "thorax",
+            [1.0, 0.2, 0.0],
+            1.5,
+            a(0.0, 0.0, -20.0),
+            "ry rz",
+        ),
+        (
+            "lhumerus",
+            "lclavicle",
+            [1.0, 0.0, 0.0],
+            3.0,
+            a(0.0, 0.0, 90.0),
+            d,
+        ),
+        (
+            "lradius",
+            "lhumerus",
+            [1.0, 0.0, 0.0],
+            2.5,
+            a(0.0, 0.0, 90.0),
+            "rx",
+        ),
+        (
+            "lwrist",
+            "lradius",
+            [1.0, 0.0, 0.0],
+            0.5,
+            a(0.0, 0.0, 90.0),
+            "ry",
+        ),
+        (
+            "rclavicle",
+            "thorax",
+            [-1.0, 0.2, 0.0],
+            1.5,
+            a(0.0, 0.0, 20.0),
+            "ry rz",
+        ),
+        (
+            "rhumerus",
+            "rclavicle",
+            [-1.0, 0.0, 0.0],
+            3.0,
+            a(0.0, 0.0, -90.0),
+            d,
+        ),
+        (
+            "rradius",
+            "rhumerus",
+            [-1.0, 0.0, 0.0],
+            2.5,
+            a(0.0, 0.0, -90.0),
+            "rx",
+        ),
+        (
+            "rwrist",
+            "rradius",
+            [-1.0, 0.0, 0.0],
+            0.5,
+            a(0.0, 0.0, -90.0),
+            "ry",
+        ),
+    ]
+}
+
+/// An ASF and an AMC of `frames` frames of smooth motion in `dir`; returns the AMC's path.
+fn write_acclaim(dir: &Path, axes: bool, frames: usize) -> PathBuf {
+    use std::fmt::Write as _;
+    let bones = asf_bones(axes);
+    let mut asf = String::from(
+        ":version 1.10\n:name tiny\n:units\n  mass 1.0\n  length 1.0\n  angle deg\n:root\n  \
+         order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n:bonedata\n",
+    );
+    for (id, (name, _, dir, len, axis, dof)) in bones.iter().enumerate() {
+        let _ = writeln!(
+            asf,
+            "  begin\n    id {}\n    name {name}\n    direction {} {} {}\n    length {len}\n    \
+             axis {} {} {} XYZ",
+            id + 1,
+            dir[0],
+            dir[1],
+            dir[2],
+            axis[0],
+            axis[1],
+            axis[2]
+        );
+        if !dof.is_empty() {
+            let limits = vec!["(-180.0 180.0)"; dof.split(' ').count()].join("\n  ");
+            let _ = writeln!(asf, "    dof {dof}\n    limits {limits}");
+        }
+        asf.push_str("  end\n");
+    }
+    asf.push_str(":hierarchy\n  begin\n");
+    let mut parents: Vec<&str> = vec!["root"];
+    for (_, parent, ..) in &bones {
+        if !parents.contains(parent) {
+            parents.push(parent);
+        }
+    }
+    for parent in parents {
+        let kids: Vec<&str> = bones
+            .iter()
+            .filter(|b| b.1 == parent)
+            .map(|b| b.0)
+            .collect();
+        let _ = writeln!(asf, "    {parent} {}", kids.join(" "));
+    }
+    asf.push_str("  end\n");
+    let mut amc = String::from("#!OML:ASF tiny.asf\n:FULLY-SPECIFIED\n:DEGREES\n");
+    for f in 0..frames {
+        let t = f as f64 * 0.05;
+        let _ = writeln!(
+            amc,
+            "{}\nroot {} 9 {} {} {} {}",
+            f + 1,
+            t,
+            0.3 * t,
+            5.0 * t.sin(),
+            40.0 * t,
+            3.0 * t.cos()
+        );
+        for (b, (name, .., dof)) in bones.iter().enumerate() {
+            if dof.is_empty() {
+                continue;
+            }
+            let v: Vec<String> = (0..dof.split(' ').count())
+                .map(|k| (35.0 * (t * (1.0 + 0.1 * b as f64) + k as f64).sin()).to_string())
+                .collect();
+            let _ = writeln!(amc, "{name} {}", v.join(" "));
+        }
+    }
+    std::fs::write(dir.join("tiny.asf"), asf).unwrap();
+    let path = dir.join("tiny_01.amc");
+    std::fs::write(&path, amc).unwrap();
+    path
+}
+
+#[test]
+fn asf_amc_frames_export_as_bvh_to_the_same_curves() {
+    use mocurve::motion::export::{exact_for, trimmed_bvh};
+    for axes in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let amc = write_acclaim(dir.path(), axes, 60);
+        let source = load_clip(&amc, &LoadOptions::default()).unwrap();
+        assert_eq!(exact_for(&source.motion.skeleton), !axes);
+        let text = trimmed_bvh(&source.motion, 10..50).unwrap();
+        let written = dir.path().join("tiny.bvh");
+        std::fs::write(&written, &text).unwrap();
+        let reread = load_clip(&written, &LoadOptions::default()).unwrap();
+        assert_eq!(reread.motion.frame_count(), 40);
+        assert_eq!(reread.motion.frame_time_secs, source.motion.frame_time_secs);
+        assert_eq!(
+            reread.mapping.describe(&reread.motion.skeleton),
+            source.mapping.describe(&source.motion.skeleton)
+        );
+        // The same joint positions and curves: exactly without axes, to rounding with them.
+        let (p, q) = (
+            source.motion.joint_positions(),
+            reread.motion.joint_positions(),
+        );
+        let expected = source.curves.slice(10..50);
+        let mut worst: f64 = 0.0;
+        for k in 0..expected.curve_count() {
+            for (x, y) in reread.curves.curve(k).iter().zip(expected.curve(k)) {
+                worst = worst.max((x - y).abs());
+            }
+        }
+        eprintln!("ASF axes {axes}: curves differ by at most {worst:e}°");
+        assert!(worst < 1e-9, "axes {axes}: curves differ by {worst}°");
+        if !axes {
+            assert_eq!(worst, 0.0, "zero axes: written exactly");
+        }
+        let spread = summary(expected.curve(1));
+        assert!(spread.1 - spread.0 > 10.0, "the clip moves");
+        for (j, joint) in source.motion.skeleton.joints.iter().enumerate() {
+            if joint.end_site {
+                continue;
+            }
+            let r = reread.motion.skeleton.find(&joint.name).unwrap();
+            for f in 0..40 {
+                let (a, b) = (p.get(10 + f, j).unwrap(), q.get(f, r).unwrap());
+                assert!(
+                    (a - b).length() < 1e-9,
+                    "{} frame {f}: {a} vs {b}",
+                    joint.name
+                );
+            }
+        }
+    }
+    // A range outside the motion is refused with its reason.
+    let dir = tempfile::tempdir().unwrap();
+    let source = load_clip(
+        &write_acclaim(dir.path(), true, 20),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let error = trimmed_bvh(&source.motion, 10..30).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "frames 10..30 are not a range within the motion's 20 frames"
+    );
 }

@@ -1,8 +1,9 @@
 //! File › Export frames as BVH… and Export the match as BVH…: the frames selected on the
 //! motion's curves plot (else the whole motion), or the match the comparison view shows, written
 //! as BVH trimmed to those frames with the same rig and the source's frame time
-//! ([`crate::motion::export::trimmed_bvh`]). The shell's dialog asks where; an Acclaim rig that
-//! does not convert exactly says why instead.
+//! ([`crate::motion::export::trimmed_bvh`]: exact for BVH sources; an ASF/AMC source's fixed
+//! bone axes are re-expressed as ZYX angles, the same rotations to rounding, and the status
+//! line says so). The shell's dialog asks where.
 
 use super::{DialogRequest, Explorer};
 use crate::motion::export::trimmed_bvh;
@@ -56,6 +57,28 @@ impl Explorer {
     fn ask_bvh_export(&mut self, what: Option<(usize, (usize, usize))>) {
         self.rig.export = what;
         self.dialog = Some(DialogRequest::ExportBvh);
+    }
+
+    /// What the BVH export writes, for the status line: "frames A..B of NAME", and a note when
+    /// the rig's fixed axes were re-expressed.
+    pub fn bvh_export_what(&self) -> String {
+        let Some((motion, (a, b))) = self.rig.export else {
+            return "no frames".into();
+        };
+        let Some(library) = &self.library else {
+            return "no frames".into();
+        };
+        let name = library.clips.info(motion).map_or("", |c| c.name.as_str());
+        let exact = library
+            .clips
+            .clip(motion)
+            .is_none_or(|c| crate::motion::export::exact_for(&c.motion.skeleton));
+        let note = if exact {
+            ""
+        } else {
+            " (its ASF axes re-expressed as ZYX angles: the same rotations to rounding)"
+        };
+        format!("frames {a}..{b} of {name}{note}")
     }
 
     /// The BVH text of the frames asked for (the dialog writes it), or why there is none.

@@ -186,8 +186,8 @@ impl Dialogs {
                 write_file(explorer, &path, text, "the mapping");
             }
             DialogRequest::ExportBvh => {
-                let text = explorer.bvh_export_text();
-                write_file(explorer, &path, text, "the frames");
+                let (text, what) = (explorer.bvh_export_text(), explorer.bvh_export_what());
+                write_file(explorer, &path, text, &what);
             }
         }
     }

@@ -166,8 +166,12 @@ impl Explorer {
         let screen = ctx.content_rect().size();
         egui::Window::new("Rig hierarchy")
             .open(&mut open)
-            .default_size([780.0f32.min(screen.x - 20.0), 470.0f32.min(screen.y - 60.0)])
-            .default_pos([10.0, 40.0])
+            // Beside the library panel, so its list stays in reach.
+            .default_pos([screen.x * 0.2 + 10.0, 40.0])
+            .default_size([
+                780.0f32.min(screen.x * 0.8 - 20.0),
+                470.0f32.min(screen.y - 60.0),
+            ])
             .show(ctx, |ui| match edit {
                 Some(edit) => action = rig_ui(ui, edit),
                 None => {

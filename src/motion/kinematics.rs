@@ -38,7 +38,7 @@ impl JointPositions {
 }
 
 /// The local rotation and translation of every joint for one frame's values.
-fn local_transform(skeleton: &Skeleton, joint: usize, frame: &[f64]) -> (DQuat, DVec3) {
+pub(super) fn local_transform(skeleton: &Skeleton, joint: usize, frame: &[f64]) -> (DQuat, DVec3) {
     let Some(j) = skeleton.joints.get(joint) else {
         return (DQuat::IDENTITY, DVec3::ZERO);
     };
