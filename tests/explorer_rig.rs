@@ -146,7 +146,12 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     let out = tempfile::tempdir().unwrap();
     let mapping_file = out.path().join("mapping.toml");
     let (opener, _) = opener(vec![(DialogRequest::SaveMapping, mapping_file.clone())]);
-    let mut harness = harness(Source::Path(data.path().to_path_buf()), None, opener);
+    let cache = out.path().join("cache");
+    let mut harness = harness(
+        Source::Path(data.path().to_path_buf()),
+        Some(&cache),
+        opener,
+    );
     select(&mut harness, WALK);
     let walk = motion_index(&harness, WALK);
     let automatic = harness.state().explorer.library().unwrap().curves[walk].clone();
@@ -176,6 +181,10 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
         !applied.0.contains_key("root"),
         "root stays the hips' midpoint"
     );
+    // The window says how the library is read.
+    harness.get_by_label("The library is read with an edited mapping.");
+    // The edited mapping's feature index is a file of its own beside the automatic one's.
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
     assert!(
         explorer
             .status()
@@ -244,6 +253,33 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     assert!(harness.state().explorer.applied_mapping().is_none());
     let library = harness.state().explorer.library().unwrap();
     assert_eq!(library.curves[motion_index(&harness, WALK)], automatic);
+    let report = library.report.as_ref().unwrap();
+    assert_eq!((report.reused, report.parsed), (3, 0), "its index was kept");
+    harness.get_by_label("The library is read with the automatic mapping.");
+}
+
+#[test]
+fn the_rig_window_on_the_demo_library() {
+    let (opener, _) = opener(Vec::new());
+    let mut harness = harness(Source::Demo, None, opener);
+    select(&mut harness, "walk_normal_001.bvh");
+    menu(&mut harness, "View", "Rig hierarchy");
+    harness.get_by_label_contains("Rig of walk_normal_001.bvh");
+    // Each canonical joint has its combo.
+    for canonical in mocurve::motion::CanonicalJoint::ALL {
+        harness.get_by_role_and_label(Role::ComboBox, canonical.name());
+    }
+    harness.snapshot("explorer_rig_window");
+    // Closing it is one click.
+    harness
+        .get_by_role_and_label(Role::Button, "Close window")
+        .click();
+    settle(&mut harness);
+    assert!(
+        harness
+            .query_by_label_contains("Rig of walk_normal_001.bvh")
+            .is_none()
+    );
 }
 
 /// Drags across the curves plot from `from` to `to` (fractions of its width).

@@ -162,7 +162,7 @@ impl Explorer {
         self.refresh_edit();
         let mut open = true;
         let mut action = None;
-        let edit = &mut self.rig.edit;
+        let (edit, applied) = (&mut self.rig.edit, self.rig.applied.is_some());
         let screen = ctx.content_rect().size();
         egui::Window::new("Rig hierarchy")
             .open(&mut open)
@@ -173,7 +173,7 @@ impl Explorer {
                 470.0f32.min(screen.y - 60.0),
             ])
             .show(ctx, |ui| match edit {
-                Some(edit) => action = rig_ui(ui, edit),
+                Some(edit) => action = rig_ui(ui, edit, applied),
                 None => {
                     ui.label("Select a motion to see its rig.");
                 }
@@ -253,12 +253,19 @@ impl Explorer {
 
 /// The window's content: the joint tree on the left; on the right the mapping (a combo per
 /// canonical joint), the buttons and the mapping file's text.
-fn rig_ui(ui: &mut egui::Ui, edit: &mut Edit) -> Option<RigAction> {
-    ui.strong(format!(
-        "Rig of {}: {} joints",
-        edit.clip,
-        edit.joints.len()
-    ));
+fn rig_ui(ui: &mut egui::Ui, edit: &mut Edit, applied: bool) -> Option<RigAction> {
+    ui.horizontal_wrapped(|ui| {
+        ui.strong(format!(
+            "Rig of {}: {} joints.",
+            edit.clip,
+            edit.joints.len()
+        ));
+        ui.label(if applied {
+            "The library is read with an edited mapping."
+        } else {
+            "The library is read with the automatic mapping."
+        });
+    });
     let mut action = None;
     let height = ui.available_height().max(120.0);
     ui.horizontal_top(|ui| {
@@ -354,7 +361,17 @@ fn mapping_row(ui: &mut egui::Ui, edit: &mut Edit, k: usize, canonical: Canonica
             }
         });
     let automatic = edit.automatic.get(k).map_or("—", String::as_str);
-    ui.weak(format!("automatic: {automatic}"));
+    let text = format!("automatic: {automatic}");
+    let same = match edit.chosen.get(k) {
+        Some(Some(joint)) => joint == automatic,
+        _ => automatic.starts_with("midpoint("),
+    };
+    if same {
+        ui.weak(text);
+    } else {
+        // Differs from what the automatic mapping finds.
+        ui.colored_label(ui.visuals().warn_fg_color, text);
+    }
 }
 
 /// The rig's joints, indented by depth, each with the canonical joints put on it.
