@@ -219,7 +219,7 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
             .state()
             .explorer
             .status()
-            .contains("Exported the mapping")
+            .contains("Saved the mapping to")
     );
     let text = std::fs::read_to_string(&mapping_file).unwrap();
     assert!(text.contains("l_shoulder = \"Shoulder_L\""), "{text}");

@@ -36,7 +36,7 @@ fn instead(request: DialogRequest) -> &'static str {
         DialogRequest::SaveMapping => {
             "copy the mapping file's text shown in the rig panel into a file for `--mapping FILE`"
         }
-        DialogRequest::ExportBvh => "run the explorer where a file dialog can open",
+        DialogRequest::ExportBvh => "install zenity (or start a desktop portal) and export again",
     }
 }
 
@@ -117,13 +117,21 @@ impl Dialogs {
     /// Picks up the answer of the open dialog, then opens the one the explorer asks for (one
     /// at a time); every outcome is said in the status line.
     pub fn update(&mut self, explorer: &mut Explorer, ctx: &egui::Context) {
-        self.poll(explorer);
+        if self.open.is_some() {
+            self.poll(explorer);
+            if self.open.is_none() {
+                // What the answer did shows in the status line, drawn before it: draw again.
+                ctx.request_repaint();
+            }
+        }
         if self.open.is_some() {
             return;
         }
         let Some(request) = explorer.take_dialog() else {
             return;
         };
+        // The status line below changes after this frame drew it.
+        ctx.request_repaint();
         if let Err(why) = &self.available {
             explorer.set_status(format!(
                 "Cannot {}: {why}. Instead, {}.",
@@ -179,27 +187,27 @@ impl Dialogs {
                 let text = explorer
                     .export_text(format)
                     .ok_or_else(|| "No matches to export.".to_string());
-                write_file(explorer, &path, text, "the matches");
+                write_file(explorer, &path, text, "Exported the matches");
             }
             DialogRequest::SaveMapping => {
                 let text = explorer.mapping_file_text();
-                write_file(explorer, &path, text, "the mapping");
+                write_file(explorer, &path, text, "Saved the mapping");
             }
             DialogRequest::ExportBvh => {
                 let (text, what) = (explorer.bvh_export_text(), explorer.bvh_export_what());
-                write_file(explorer, &path, text, &what);
+                write_file(explorer, &path, text, &format!("Exported {what}"));
             }
         }
     }
 }
 
 /// Writes `text` (or says why there is none) to `path`, saying what happened in the status
-/// line.
-fn write_file(explorer: &mut Explorer, path: &Path, text: Result<String, String>, what: &str) {
+/// line: `done` ("Exported the matches") and where.
+fn write_file(explorer: &mut Explorer, path: &Path, text: Result<String, String>, done: &str) {
     explorer.set_status(match text {
         Err(why) => why,
         Ok(text) => match std::fs::write(path, text) {
-            Ok(()) => format!("Exported {what} to {}", path.display()),
+            Ok(()) => format!("{done} to {}", path.display()),
             Err(e) => format!("Could not write {}: {e}", path.display()),
         },
     });
