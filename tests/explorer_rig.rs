@@ -43,21 +43,28 @@ fn opener(answers: Vec<(DialogRequest, PathBuf)>) -> (Opener, Arc<Mutex<Vec<Dial
 }
 
 fn harness(source: Source, cache: Option<&Path>, opener: Opener) -> Harness<'static, WithDialogs> {
+    harness_at(source, cache, opener, [1500.0, 950.0])
+}
+
+fn harness_at(
+    source: Source,
+    cache: Option<&Path>,
+    opener: Opener,
+    size: [f32; 2],
+) -> Harness<'static, WithDialogs> {
     let mut explorer = Explorer::new(source, Settings::default());
     explorer.set_cache(cache.map(FeatureCache::new));
     let app = WithDialogs {
         explorer,
         dialogs: Dialogs::new(opener, Ok(())),
     };
-    let mut harness = Harness::builder()
-        .with_size([1500.0, 950.0])
-        .build_ui_state(
-            |ui, s: &mut WithDialogs| {
-                s.explorer.ui(ui);
-                s.dialogs.update(&mut s.explorer, ui.ctx());
-            },
-            app,
-        );
+    let mut harness = Harness::builder().with_size(size).build_ui_state(
+        |ui, s: &mut WithDialogs| {
+            s.explorer.ui(ui);
+            s.dialogs.update(&mut s.explorer, ui.ctx());
+        },
+        app,
+    );
     settle(&mut harness);
     harness
 }
@@ -280,6 +287,28 @@ fn the_rig_window_on_the_demo_library() {
             .query_by_label_contains("Rig of walk_normal_001.bvh")
             .is_none()
     );
+    // At 800 x 600 the window fits: every combo and button of it on screen.
+    let (opener, _) = crate::opener(Vec::new());
+    let mut harness = harness_at(Source::Demo, None, opener, [800.0, 600.0]);
+    menu(&mut harness, "View", "Rig hierarchy");
+    let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(800.0, 600.0));
+    let mut rects: Vec<egui::Rect> = mocurve::motion::CanonicalJoint::ALL
+        .iter()
+        .map(|c| {
+            harness
+                .get_by_role_and_label(Role::ComboBox, c.name())
+                .rect()
+        })
+        .collect();
+    for button in ["Apply to the library", "Save mapping…", "Automatic mapping"] {
+        rects.push(harness.get_by_role_and_label(Role::Button, button).rect());
+    }
+    for rect in rects {
+        assert!(
+            screen.contains_rect(rect),
+            "{rect:?} off the 800 x 600 screen"
+        );
+    }
 }
 
 /// Drags across the curves plot from `from` to `to` (fractions of its width).
@@ -496,7 +525,42 @@ fn two_folders_open_as_one_library_and_a_query_ranks_across_both() {
     .unwrap();
     assert_eq!(cli.gui.open, [a.clone(), b.clone()]);
     let source = mocurve::app::folders::start_sources(cli.gui.open, &Settings::default());
-    assert_eq!(source, Source::Folders(vec![a, b]));
+    assert_eq!(source, Source::Folders(vec![a.clone(), b.clone()]));
+    // And by dropping both folders on the window at once.
+    drop(harness);
+    let (opener, _) = crate::opener(Vec::new());
+    let mut harness = crate::harness(Source::Demo, Some(&cache), opener);
+    for folder in [&a, &b] {
+        harness
+            .input_mut()
+            .dropped_files
+            .push(Arc::new(Dropped(folder.clone())));
+    }
+    settle(&mut harness);
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.source, Source::Folders(vec![a.clone(), b.clone()]));
+    assert_eq!(library.clips.len(), 6);
+    let report = library.report.as_ref().unwrap();
+    assert_eq!(
+        (report.reused, report.parsed),
+        (6, 0),
+        "both folders' indexes reused"
+    );
+    assert_eq!((files_under(&a), files_under(&b)), before);
+}
+
+/// A file dropped on the window.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
 }
 
 /// A CMU-like ASF: (name, parent, direction, length, axis XYZ in degrees, dofs).

@@ -50,22 +50,18 @@ impl Explorer {
     }
 
     fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
+        let mut dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
                 .iter()
                 .map(|f| f.path().to_path_buf())
                 .collect()
         });
-        if let Some(first) = dropped.first() {
-            if dropped.len() > 1 {
-                self.status = format!(
-                    "{} items dropped: opening {} (drop a folder to open many files)",
-                    dropped.len(),
-                    first.display()
-                );
-            }
-            self.open(Source::Path(first.clone()));
+        // Several files or folders dropped at once: one library of all of them.
+        match dropped.len() {
+            0 => {}
+            1 => self.open(Source::Path(dropped.remove(0))),
+            _ => self.open(Source::Folders(dropped)),
         }
     }
 
