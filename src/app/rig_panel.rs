@@ -268,11 +268,13 @@ fn rig_ui(ui: &mut egui::Ui, edit: &mut Edit, applied: bool) -> Option<RigAction
     });
     let mut action = None;
     let height = ui.available_height().max(120.0);
+    // Deep rigs scroll sideways in their column, so a small window keeps room for the mapping.
+    let tree_width = (ui.available_width() * 0.3).clamp(120.0, 240.0);
     ui.horizontal_top(|ui| {
         ui.vertical(|ui| {
-            ui.set_width(210.0);
+            ui.set_width(tree_width);
             ui.label("Joint tree");
-            egui::ScrollArea::vertical()
+            egui::ScrollArea::both()
                 .id_salt("rig tree")
                 .max_height(height - 24.0)
                 .auto_shrink([false, true])
@@ -366,12 +368,14 @@ fn mapping_row(ui: &mut egui::Ui, edit: &mut Edit, k: usize, canonical: Canonica
         Some(Some(joint)) => joint == automatic,
         _ => automatic.starts_with("midpoint("),
     };
-    if same {
-        ui.weak(text);
+    // Amber where the choice differs from what the automatic mapping finds; cut short (whole
+    // on hover) in a narrow window.
+    let color = if same {
+        ui.visuals().weak_text_color()
     } else {
-        // Differs from what the automatic mapping finds.
-        ui.colored_label(ui.visuals().warn_fg_color, text);
-    }
+        ui.visuals().warn_fg_color
+    };
+    ui.add(egui::Label::new(egui::RichText::new(text).color(color)).truncate());
 }
 
 /// The rig's joints, indented by depth, each with the canonical joints put on it.
