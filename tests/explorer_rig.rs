@@ -263,6 +263,25 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     let report = library.report.as_ref().unwrap();
     assert_eq!((report.reused, report.parsed), (3, 0), "its index was kept");
     harness.get_by_label("The library is read with the automatic mapping.");
+    // A mapping applied to one library is dropped when another opens (its rigs may differ).
+    harness
+        .get_by_role_and_label(Role::ComboBox, "l_shoulder")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Shoulder_L")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Apply to the library")
+        .click();
+    settle(&mut harness);
+    assert!(harness.state().explorer.applied_mapping().is_some());
+    menu(&mut harness, "File", "Open the demo library");
+    let explorer = &harness.state().explorer;
+    assert!(explorer.applied_mapping().is_none());
+    let library = explorer.library().unwrap();
+    assert_eq!((library.clips.len(), library.failures.len()), (35, 0));
 }
 
 #[test]

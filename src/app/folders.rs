@@ -86,6 +86,8 @@ impl Explorer {
             .or(self.load_job.as_ref().map(|j| &j.source))
             .or(self.library.as_ref().map(|l| &l.source));
         let source = with_folder(current, path);
+        let current = current.cloned();
+        self.rig.library_grows(current.as_ref(), &source);
         self.open(source);
     }
 }

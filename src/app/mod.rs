@@ -295,7 +295,7 @@ impl Explorer {
         let wake = ctx.clone();
         self.status = format!("Opening {}", source.describe());
         let params = self.settings.params;
-        let options = self.rig.load_options();
+        let options = self.rig.load_options_for(&source);
         match LoadJob::start_with(source, options, self.cache.clone(), params, move || {
             wake.request_repaint();
         }) {

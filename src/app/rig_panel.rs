@@ -16,8 +16,10 @@ use std::sync::Arc;
 pub struct Rig {
     /// Whether the window is shown.
     pub open: bool,
-    /// The mapping the library is read with (None: the automatic one).
+    /// The mapping the library is read with (None: the automatic one) and the library it was
+    /// applied to: another library opens with the automatic mapping again.
     applied: Option<UserMapping>,
+    applied_to: Option<Source>,
     edit: Option<Edit>,
     /// The motion (by name) to select again once the library has reloaded with a mapping.
     reselect: Option<String>,
@@ -49,11 +51,23 @@ enum RigAction {
 }
 
 impl Rig {
-    /// How the library's files are read: with the applied mapping, if any.
-    pub fn load_options(&self) -> LoadOptions {
+    /// How the files of `source` are read: with the applied mapping when it was applied to
+    /// that library (another library drops it: its rigs may be others).
+    pub fn load_options_for(&mut self, source: &Source) -> LoadOptions {
+        if self.applied_to.as_ref() != Some(source) {
+            self.applied = None;
+            self.applied_to = None;
+        }
         LoadOptions {
             mapping: self.applied.clone(),
             ..LoadOptions::default()
+        }
+    }
+
+    /// The library `from` grows into `to` (a folder added): the mapping applied to it stays.
+    pub fn library_grows(&mut self, from: Option<&Source>, to: &Source) {
+        if from.is_some() && self.applied_to.as_ref() == from {
+            self.applied_to = Some(to.clone());
         }
     }
 
@@ -224,6 +238,7 @@ impl Explorer {
             .selected
             .and_then(|i| library.clips.info(i))
             .map(|c| c.name.clone());
+        self.rig.applied_to = mapping.is_some().then(|| source.clone());
         self.rig.applied = mapping;
         self.open(source);
     }
