@@ -145,6 +145,22 @@ fn summary(curve: &[f64]) -> (f64, f64, f64) {
     (min, max, sum / curve.len().max(1) as f64)
 }
 
+/// In the rig window: l_shoulder picked from its combo as the clavicle Shoulder_L, applied.
+fn shoulder_on_the_clavicle(harness: &mut Harness<'static, WithDialogs>) {
+    harness
+        .get_by_role_and_label(Role::ComboBox, "l_shoulder")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Shoulder_L")
+        .click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Button, "Apply to the library")
+        .click();
+    settle(harness);
+}
+
 #[test]
 fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     let Some(data) = bandai_copies(&[BOW, WALK, RUN]) else {
@@ -168,18 +184,7 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     harness.get_by_label("automatic: UpperArm_L");
     harness.get_by_label("automatic: midpoint(UpperLeg_L, UpperLeg_R)");
     // The left shoulder on the clavicle instead: pick it from the combo.
-    harness
-        .get_by_role_and_label(Role::ComboBox, "l_shoulder")
-        .click();
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Button, "Shoulder_L")
-        .click();
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Button, "Apply to the library")
-        .click();
-    settle(&mut harness);
+    shoulder_on_the_clavicle(&mut harness);
     let explorer = &harness.state().explorer;
     let applied = explorer.applied_mapping().expect("a mapping is applied");
     assert_eq!(applied.0["l_shoulder"], "Shoulder_L");
@@ -264,18 +269,7 @@ fn an_edited_mapping_saved_from_the_rig_window_reads_back_in_the_cli() {
     assert_eq!((report.reused, report.parsed), (3, 0), "its index was kept");
     harness.get_by_label("The library is read with the automatic mapping.");
     // A mapping applied to one library is dropped when another opens (its rigs may differ).
-    harness
-        .get_by_role_and_label(Role::ComboBox, "l_shoulder")
-        .click();
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Button, "Shoulder_L")
-        .click();
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Button, "Apply to the library")
-        .click();
-    settle(&mut harness);
+    shoulder_on_the_clavicle(&mut harness);
     assert!(harness.state().explorer.applied_mapping().is_some());
     menu(&mut harness, "File", "Open the demo library");
     let explorer = &harness.state().explorer;
