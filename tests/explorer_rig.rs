@@ -52,11 +52,21 @@ fn harness_at(
     opener: Opener,
     size: [f32; 2],
 ) -> Harness<'static, WithDialogs> {
+    harness_with(source, cache, opener, size, Ok(()))
+}
+
+fn harness_with(
+    source: Source,
+    cache: Option<&Path>,
+    opener: Opener,
+    size: [f32; 2],
+    available: Result<(), String>,
+) -> Harness<'static, WithDialogs> {
     let mut explorer = Explorer::new(source, Settings::default());
     explorer.set_cache(cache.map(FeatureCache::new));
     let app = WithDialogs {
         explorer,
-        dialogs: Dialogs::new(opener, Ok(())),
+        dialogs: Dialogs::new(opener, available),
     };
     let mut harness = Harness::builder().with_size(size).build_ui_state(
         |ui, s: &mut WithDialogs| {
@@ -322,6 +332,22 @@ fn the_rig_window_on_the_demo_library() {
             "{rect:?} off the 800 x 600 screen"
         );
     }
+    // Where no dialog can open, each new request says what to do instead.
+    let no_portal = mocurve::app::dialogs::availability(|_| None, |_| false);
+    let (opener, asked) = crate::opener(Vec::new());
+    let mut harness = harness_with(Source::Demo, None, opener, [1500.0, 950.0], no_portal);
+    menu(&mut harness, "File", "Add folder…");
+    harness.get_by_label_contains("Cannot add a folder: no file dialog can open here");
+    harness.get_by_label_contains("start with `mocurve --open A --open B`");
+    menu(&mut harness, "File", "Export frames 0..");
+    harness.get_by_label_contains("Cannot export the frames as BVH");
+    menu(&mut harness, "View", "Rig hierarchy");
+    harness
+        .get_by_role_and_label(Role::Button, "Save mapping…")
+        .click();
+    settle(&mut harness);
+    harness.get_by_label_contains("copy the mapping file's text shown in the rig panel");
+    assert!(asked.lock().unwrap().is_empty(), "no dialog was opened");
 }
 
 /// Drags across the curves plot from `from` to `to` (fractions of its width).
