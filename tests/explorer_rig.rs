@@ -900,3 +900,36 @@ fn asf_amc_frames_export_as_bvh_to_the_same_curves() {
         "frames 10..30 are not a range within the motion's 20 frames"
     );
 }
+
+#[test]
+fn the_odd_rigs_export_as_bvh_exactly() {
+    use mocurve::motion::export::{exact_for, trimmed_bvh};
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let files = mocurve::library::motion_files(&mocap.join("odd")).unwrap();
+    assert!(files.len() >= 4, "{files:?}");
+    for file in files {
+        let source = load_clip(&file, &LoadOptions::default()).unwrap();
+        assert!(exact_for(&source.motion.skeleton), "{}", file.display());
+        let frames = source.motion.frame_count();
+        let (a, b) = (frames / 4, frames / 2);
+        let written = dir.path().join("trimmed.bvh");
+        std::fs::write(&written, trimmed_bvh(&source.motion, a..b).unwrap()).unwrap();
+        let reread = load_clip(&written, &LoadOptions::default()).unwrap();
+        assert_eq!(
+            reread.motion.skeleton,
+            source.motion.skeleton,
+            "{}",
+            file.display()
+        );
+        assert_eq!(reread.motion.frame_time_secs, source.motion.frame_time_secs);
+        assert_eq!(
+            reread.curves,
+            source.curves.slice(a..b),
+            "{}",
+            file.display()
+        );
+    }
+}
