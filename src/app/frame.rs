@@ -50,22 +50,18 @@ impl Explorer {
     }
 
     fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
+        let mut dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
                 .iter()
                 .map(|f| f.path().to_path_buf())
                 .collect()
         });
-        if let Some(first) = dropped.first() {
-            if dropped.len() > 1 {
-                self.status = format!(
-                    "{} items dropped: opening {} (drop a folder to open many files)",
-                    dropped.len(),
-                    first.display()
-                );
-            }
-            self.open(Source::Path(first.clone()));
+        // Several files or folders dropped at once: one library of all of them.
+        match dropped.len() {
+            0 => {}
+            1 => self.open(Source::Path(dropped.remove(0))),
+            _ => self.open(Source::Folders(dropped)),
         }
     }
 
@@ -164,6 +160,7 @@ impl Explorer {
                 View::Comparison => self.comparison_view(ui),
             }
         });
+        self.rig_window(&ctx);
         self.search.debounce(now, &self.settings, &ctx);
         self.announce_search(&ctx);
         if self.load_job.is_some() || self.search.is_busy() {
@@ -308,6 +305,7 @@ impl Explorer {
                 ui.menu_button("File", |ui| self.file_menu(ui));
                 ui.menu_button("View", |ui| {
                     ui.checkbox(&mut self.performance.open, "Performance");
+                    ui.checkbox(&mut self.rig.open, "Rig hierarchy");
                 });
                 ui.separator();
                 ui.label(&self.status);
@@ -325,7 +323,11 @@ impl Explorer {
         if ui.button("Open the demo library").clicked() {
             self.open(Source::Demo);
         }
+        if ui.button("Add folder…").clicked() {
+            self.dialog = Some(DialogRequest::AddFolder);
+        }
         ui.separator();
+        self.bvh_menu(ui);
         let has_results = self.search.results().is_some();
         for (format, label) in [
             (Format::Csv, "Export matches as CSV…"),
