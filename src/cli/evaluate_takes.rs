@@ -92,6 +92,8 @@ impl EvaluateTakesCommand {
                 mapping: None,
                 skeleton: None,
                 amc_fps: None,
+                curves: Vec::new(),
+                write_curves: None,
             };
             let (report, _) = find.report(&options)?;
             per_query.push(score(clip.file_name(), label, &report));

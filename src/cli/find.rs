@@ -77,6 +77,30 @@ pub struct FindCommand {
     /// Frame rate of AMC files (they carry none; default 120).
     #[arg(long, value_name = "F")]
     pub amc_fps: Option<f64>,
+    /// Search these curves only (names as `inspect` lists them, comma-separated), e.g.
+    /// `--curves r_upper_arm` for a one-dimensional search like other tools'.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub curves: Vec<String>,
+    /// Also write the curves searched (the query's and every take's, at the working rate) as
+    /// JSON to FILE, so other tools can search exactly the same numbers.
+    #[arg(long, value_name = "FILE")]
+    pub write_curves: Option<PathBuf>,
+}
+
+/// What `--write-curves` writes.
+#[derive(Debug, Serialize)]
+struct SearchedCurves<'a> {
+    curve_names: Vec<String>,
+    fps: f64,
+    band: usize,
+    query: &'a [Vec<f64>],
+    takes: Vec<SearchedTake<'a>>,
+}
+
+#[derive(Debug, Serialize)]
+struct SearchedTake<'a> {
+    file: String,
+    curves: &'a [Vec<f64>],
 }
 
 #[derive(Debug, Serialize)]
@@ -145,8 +169,9 @@ pub struct FindStatsInfo {
     pub reused_from_index: Option<usize>,
 }
 
-/// The query's curves at the working rate, its file frames [start, end) and its timing.
-type QueryCurves = (Vec<Vec<f64>>, (usize, usize), Timing);
+/// The query's curves at the working rate, its file frames [start, end), its timing and the
+/// curves' names.
+type QueryCurves = (Vec<Vec<f64>>, (usize, usize), Timing, Vec<String>);
 
 /// The library's takes at the working rate.
 struct Takes {
@@ -185,8 +210,9 @@ impl FindCommand {
                 self.fps
             )));
         }
-        let (query, frames, query_timing) = self.query_curves(options)?;
-        let library = self.takes(options)?;
+        let (query, frames, query_timing, names) = self.query_curves(options)?;
+        let mut library = self.takes(options)?;
+        let (query, names) = self.select_curves(query, names, &mut library)?;
         let n = query.first().map_or(0, Vec::len);
         let short_takes: Vec<String> = library
             .takes
@@ -202,6 +228,9 @@ impl FindCommand {
                 self.library.display()
             )));
         }
+        if let Some(path) = &self.write_curves {
+            self.write_searched(path, &query, names, &library)?;
+        }
         let result = self.search(&query, &library, frames)?;
         let code = if library.failures.is_empty() {
             EXIT_OK
@@ -212,7 +241,71 @@ impl FindCommand {
         Ok((report, code))
     }
 
-    /// The query's curves at the working rate, its frame range and its timing.
+    /// With `--curves`, the named curves only, of the query and of every take (in the order
+    /// named); returns the query's curves and their names.
+    fn select_curves(
+        &self,
+        query: Vec<Vec<f64>>,
+        names: Vec<String>,
+        library: &mut Takes,
+    ) -> Result<(Vec<Vec<f64>>, Vec<String>), CliError> {
+        if self.curves.is_empty() {
+            return Ok((query, names));
+        }
+        let picks: Vec<usize> = self
+            .curves
+            .iter()
+            .map(|want| {
+                names.iter().position(|n| n == want).ok_or_else(|| {
+                    CliError::usage(format!(
+                        "--curves: no curve {want:?} (curves: {})",
+                        names.join(", ")
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let pick = |curves: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            picks
+                .iter()
+                .filter_map(|&k| curves.get(k).cloned())
+                .collect()
+        };
+        for take in &mut library.takes {
+            *take = Take::new(pick(&take.curves)).unwrap_or(Take { curves: Vec::new() });
+        }
+        Ok((pick(&query), self.curves.clone()))
+    }
+
+    /// `--write-curves`: the curves searched, as JSON.
+    fn write_searched(
+        &self,
+        path: &std::path::Path,
+        query: &[Vec<f64>],
+        curve_names: Vec<String>,
+        library: &Takes,
+    ) -> Result<(), CliError> {
+        let n = query.first().map_or(0, Vec::len);
+        let searched = SearchedCurves {
+            curve_names,
+            fps: self.fps,
+            band: band_radius(self.epsilon, n),
+            query,
+            takes: library
+                .files
+                .iter()
+                .zip(&library.takes)
+                .map(|(f, t)| SearchedTake {
+                    file: f.display().to_string(),
+                    curves: &t.curves,
+                })
+                .collect(),
+        };
+        let text = serde_json::to_string(&searched).map_err(|e| CliError::usage(e.to_string()))?;
+        std::fs::write(path, text).map_err(CliError::io("write", path))
+    }
+
+    /// The query's curves at the working rate, its frame range, its timing and the curves'
+    /// names.
     fn query_curves(&self, options: &LoadOptions) -> Result<QueryCurves, CliError> {
         let clip = load_clip(&self.query, options)?;
         let frames = clip.curves.len();
@@ -228,7 +321,7 @@ impl FindCommand {
                 self.fps
             )));
         }
-        Ok((curves, (start, end), timing))
+        Ok((curves, (start, end), timing, clip.curves.names().to_vec()))
     }
 
     /// Every take of the library at the working rate, with its segments.
