@@ -7,12 +7,12 @@
 //! The numbers and the plots' points come from a [`Comparison`] computed on a background job
 //! once per (query, match, parameters); this panel only paints it.
 
-use super::comparison::{CompareJob, Comparison, ComparisonKey, CurveView, aligned_frame};
-use super::motion_panel::{self, Player};
-use super::skeleton_view::{self, Camera, curve_color};
+use super::compare_playback::{self, Clips};
+use super::comparison::{CompareJob, Comparison, ComparisonKey, CurveView};
+use super::motion_panel::Player;
+use super::skeleton_view::{Camera, curve_color};
 use super::{Loaded, Results};
-use crate::library::Clip;
-use egui::{Color32, Ui, Vec2};
+use egui::{Color32, Ui};
 use egui_plot::{FilledArea, Legend, Line, Plot, PlotPoints};
 use std::sync::Arc;
 
@@ -159,7 +159,8 @@ impl ComparePanel {
             query: &query_clip,
             candidate: &match_clip,
         };
-        playback(ui, curve, clips, &key, cx.player, cx.camera);
+        compare_playback::show(ui, curve, clips, &key, cx.player, cx.camera);
+        alignment_plot(ui, curve);
     }
 }
 
@@ -276,50 +277,6 @@ fn curve_plot(ui: &mut Ui, name: &str, curve: &CurveView) {
                 .width(2.0),
             );
         });
-}
-
-/// The query's and the match's clips.
-struct Clips<'a> {
-    query: &'a Clip,
-    candidate: &'a Clip,
-}
-
-/// Side-by-side playback through the warping path, beside the alignment plot.
-fn playback(
-    ui: &mut Ui,
-    curve: &CurveView,
-    clips: Clips<'_>,
-    key: &ComparisonKey,
-    player: &mut Player,
-    camera: &mut Camera,
-) {
-    let m = key.params.length;
-    motion_panel::transport(ui, player, clips.query.motion.frame_count());
-    let (a, b) = key.query.frames;
-    let span = b.saturating_sub(a).max(1);
-    let local = player.frame.clamp(a, a + span - 1) - a;
-    let other = aligned_frame(
-        &curve.path,
-        local,
-        span,
-        clips.candidate.motion.frame_count(),
-        m,
-    );
-    let side = 210.0;
-    ui.horizontal(|ui| {
-        ui.vertical(|ui| {
-            ui.set_width((ui.available_width() - 2.0 * side - 24.0).max(240.0));
-            alignment_plot(ui, curve);
-        });
-        ui.vertical(|ui| {
-            ui.label(format!("query, frame {}", a + local));
-            skeleton_view::show(ui, clips.query, a + local, camera, Vec2::splat(side));
-        });
-        ui.vertical(|ui| {
-            ui.label(format!("match, aligned frame {other}"));
-            skeleton_view::show(ui, clips.candidate, other, camera, Vec2::splat(side));
-        });
-    });
 }
 
 fn alignment_plot(ui: &mut Ui, curve: &CurveView) {

@@ -15,16 +15,15 @@ impl Explorer {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (space, enter, escape, left, right, open) = ctx.input(|i| {
+        let (space, enter, escape, open) = ctx.input(|i| {
             (
                 i.key_pressed(egui::Key::Space),
                 i.key_pressed(egui::Key::Enter),
                 i.key_pressed(egui::Key::Escape),
-                i.key_pressed(egui::Key::ArrowLeft),
-                i.key_pressed(egui::Key::ArrowRight),
                 i.modifiers.command && i.key_pressed(egui::Key::O),
             )
         });
+        self.viewer_keys(ctx);
         if space {
             self.player.playing = !self.player.playing;
         }
@@ -37,12 +36,6 @@ impl Explorer {
         }
         if escape {
             self.cancel_query();
-        }
-        if left {
-            self.player.frame = self.player.frame.saturating_sub(1);
-        }
-        if right {
-            self.player.frame += 1;
         }
         if open {
             self.dialog = Some(DialogRequest::OpenFolder);
@@ -67,12 +60,6 @@ impl Explorer {
             }
             self.open(Source::Path(first.clone()));
         }
-    }
-
-    fn frame_length(&self) -> Option<(usize, f64)> {
-        let library = self.library.as_ref()?;
-        let info = library.clips.info(self.selected?)?;
-        Some((info.frames, info.frame_time_secs))
     }
 
     /// Draws the whole explorer into `ui` and does the frame's work.
@@ -126,13 +113,7 @@ impl Explorer {
         self.keyboard(&ctx);
         self.dropped_files(&ctx);
         let now = ctx.input(|i| i.time);
-        let dt = ctx.input(|i| f64::from(i.stable_dt).min(0.1));
-        if let Some((frames, frame_time)) = self.frame_length() {
-            self.player.advance(dt, frames, frame_time);
-            if self.player.playing {
-                ctx.request_repaint();
-            }
-        }
+        self.play(&ctx);
         self.top_bar(ui);
         // Side panels at most a fifth and a third of the window, so the centre keeps nearly
         // half of a small one (800 x 600: 160 + 272 of 800 points), also after a shrink.

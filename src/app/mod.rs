@@ -9,12 +9,15 @@
 //! wraps it in an eframe window with persistence and the native file dialogs (which tests never
 //! open: the UI only asks for one, see [`Explorer::take_dialog`]).
 
+pub mod camera;
 pub mod clips;
 pub mod compare_panel;
+pub mod compare_playback;
 pub mod comparison;
 pub mod dialogs;
 pub mod export;
 mod frame;
+pub mod framing;
 pub mod jobs;
 pub mod library_panel;
 pub mod loaded;
@@ -22,10 +25,12 @@ pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
 pub mod performance;
+mod playback;
 pub mod query;
 pub mod script;
 mod shell;
 pub mod skeleton_view;
+pub mod transport;
 
 use crate::library::cache::FeatureCache;
 use crate::search::ScanResult;
@@ -132,6 +137,11 @@ impl Explorer {
 
     pub fn player_mut(&mut self) -> &mut Player {
         &mut self.player
+    }
+
+    /// The skeleton view's camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
     }
 
     pub fn view(&self) -> View {
@@ -322,6 +332,7 @@ impl Explorer {
             self.select(first);
         }
         self.player = Player::default();
+        self.camera.new_clip();
         self.motion_panel.new_motion(None);
         self.compare_with = None;
         // The feature index's search index serves the first query when nothing changed since.
@@ -333,7 +344,8 @@ impl Explorer {
     pub fn select(&mut self, i: usize) {
         if self.selected != Some(i) {
             self.selected = Some(i);
-            self.player.frame = 0;
+            self.player.new_clip();
+            self.camera.new_clip();
             self.view = View::Motion;
             let focus = self
                 .library
@@ -389,6 +401,7 @@ impl Explorer {
         self.compare_with = Some(motion);
         self.compare_panel.pick_curve_automatically();
         self.view = View::Comparison;
+        self.camera.new_clip();
         if let Some(r) = self.search.results() {
             self.player.frame = r.query.frames.0;
         }

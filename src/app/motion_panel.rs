@@ -12,65 +12,7 @@ use egui::{Color32, Ui, Vec2};
 use egui_plot::{FilledArea, Line, Plot, PlotPoints, Span, VLine};
 use std::sync::Arc;
 
-/// Playback state of the selected motion.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Player {
-    pub frame: usize,
-    pub playing: bool,
-    pub speed: f32,
-    /// Time carried between frames, seconds.
-    pub carry: f64,
-}
-
-impl Default for Player {
-    fn default() -> Self {
-        Self {
-            frame: 0,
-            playing: false,
-            speed: 1.0,
-            carry: 0.0,
-        }
-    }
-}
-
-impl Player {
-    /// Advances by `dt` seconds of wall time on a clip of `frames` frames at `frame_time` s.
-    pub fn advance(&mut self, dt: f64, frames: usize, frame_time: f64) {
-        if !self.playing || frames == 0 || frame_time <= 0.0 {
-            return;
-        }
-        self.carry += dt * f64::from(self.speed);
-        let steps = (self.carry / frame_time).floor();
-        self.carry -= steps * frame_time;
-        self.frame = (self.frame + steps as usize) % frames;
-    }
-}
-
-/// The transport row: play/pause, scrubber, speed.
-pub fn transport(ui: &mut Ui, player: &mut Player, frames: usize) {
-    // The sliders share what the button and their labels leave, so the row never grows wider
-    // than the view (a wider row would widen the plot below it under the side panel).
-    let slider = ((ui.available_width() - 280.0) / 2.0).clamp(40.0, 220.0);
-    ui.horizontal(|ui| {
-        ui.spacing_mut().slider_width = slider;
-        let label = if player.playing { "Pause" } else { "Play" };
-        if ui
-            .button(label)
-            .on_hover_text("Play or pause (space)")
-            .clicked()
-        {
-            player.playing = !player.playing;
-        }
-        let last = frames.saturating_sub(1);
-        ui.add(egui::Slider::new(&mut player.frame, 0..=last).text("frame"));
-        ui.add(
-            egui::Slider::new(&mut player.speed, 0.1..=4.0)
-                .logarithmic(true)
-                .text("speed")
-                .suffix("×"),
-        );
-    });
-}
+pub use super::transport::{Player, transport};
 
 /// The envelope band the motion view shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -231,7 +173,8 @@ impl MotionPanel {
             skeleton_view::show(ui, &clip, cx.player.frame, cx.camera, Vec2::splat(side));
             ui.vertical(|ui| self.curve_controls(ui, curves.names()));
         });
-        transport(ui, cx.player, frames);
+        let span = super::transport::Span::whole(frames, clip.motion.frame_time_secs);
+        transport(ui, cx.player, &span);
         let envelope = self.envelope(&all_curves, index, cx.params);
         self.curves_plot(ui, cx.player, curves, envelope);
         action

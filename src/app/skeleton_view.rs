@@ -1,31 +1,17 @@
-//! A 3D skeleton painted with egui's painter: orthographic, orbit by dragging, zoom by
-//! scrolling, the loader's up axis drawn up, the camera following the root. The rig's bones are
-//! grey; the 14-joint model's trunk and ten limb bones are coloured, as the curves are.
+//! A 3D skeleton painted with egui's painter: orthographic, the loader's up axis drawn up, framed
+//! to the body ([`super::framing`]) and steered by its [`Camera`] (orbit, zoom, pan, follow the
+//! root; F frames, Home and a double-click reset). The rig's bones are grey; the 14-joint model's
+//! trunk and ten limb bones are coloured, as the curves are. A second clip can be drawn in the
+//! same view as a translucent ghost (the comparison's overlay).
 
+pub use super::camera::Camera;
+use super::camera::steer;
+use super::framing::{Framing, Posed, framing, pose};
 use crate::library::Clip;
 use crate::motion::CanonicalJoint;
-use crate::motion::kinematics::pose_frame;
-use egui::{Color32, Pos2, Sense, Stroke, Ui, Vec2};
-use glam::{DQuat, DVec3};
-use serde::{Deserialize, Serialize};
-
-/// The view's camera: turn about the up axis, tilt, zoom.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Camera {
-    pub yaw: f32,
-    pub pitch: f32,
-    pub zoom: f32,
-}
-
-impl Default for Camera {
-    fn default() -> Self {
-        Self {
-            yaw: 0.6,
-            pitch: 0.25,
-            zoom: 1.0,
-        }
-    }
-}
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
+use glam::DVec3;
+use std::sync::Arc;
 
 /// The colour of curve `k` of the default ten (shared by plots and the skeleton).
 pub fn curve_color(k: usize) -> Color32 {
@@ -62,29 +48,6 @@ const LIMB_BONES: [(CanonicalJoint, CanonicalJoint); 10] = [
     (CanonicalJoint::RKnee, CanonicalJoint::RAnkle),
 ];
 
-/// A clip posed at one frame, with what the painter needs.
-struct Posed {
-    joints: Vec<DVec3>,
-    canonical: Vec<DVec3>,
-}
-
-fn pose(clip: &Clip, frame: usize) -> Posed {
-    let mut joints = Vec::new();
-    let mut rotations: Vec<DQuat> = Vec::new();
-    let last = clip.motion.frame_count().saturating_sub(1);
-    pose_frame(
-        &clip.motion.skeleton,
-        clip.motion.frame(frame.min(last)),
-        &mut joints,
-        &mut rotations,
-    );
-    let canonical = CanonicalJoint::ALL
-        .iter()
-        .map(|&c| clip.mapping.position(c, &joints))
-        .collect();
-    Posed { joints, canonical }
-}
-
 fn canonical_index(joint: CanonicalJoint) -> usize {
     CanonicalJoint::ALL
         .iter()
@@ -92,31 +55,58 @@ fn canonical_index(joint: CanonicalJoint) -> usize {
         .unwrap_or(0)
 }
 
-/// Dragging orbits, scrolling zooms.
-fn steer(ui: &Ui, response: &egui::Response, camera: &mut Camera) {
-    if response.dragged() {
-        let d = response.drag_delta();
-        camera.yaw += d.x * 0.01;
-        camera.pitch = (camera.pitch + d.y * 0.01).clamp(-1.5, 1.5);
-    }
-    if response.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            camera.zoom = (camera.zoom * (1.0 + scroll * 0.002)).clamp(0.2, 8.0);
-        }
-    }
+/// How a figure is painted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    Solid,
+    /// Translucent, behind the solid figures.
+    Ghost,
 }
 
-/// The view of a posed clip: world axes (up, right, forward), the centre and the scale.
+/// A clip at one frame, to draw.
+#[derive(Clone, Copy)]
+pub struct Figure<'a> {
+    pub clip: &'a Clip,
+    pub frame: usize,
+    pub style: Style,
+}
+
+/// What one view drew, for tests and measurements: the view's rectangle and that of the first
+/// figure's body on screen.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawn {
+    pub label: String,
+    pub canvas: Rect,
+    pub body: Rect,
+}
+
+/// The views drawn by the last frame that drew any.
+pub fn drawn(ctx: &egui::Context) -> Vec<Drawn> {
+    ctx.data(|d| d.get_temp::<(u64, Vec<Drawn>)>(drawn_id()))
+        .map(|(_, v)| v)
+        .unwrap_or_default()
+}
+
+fn drawn_id() -> egui::Id {
+    egui::Id::unique("mocurve skeleton views drawn")
+}
+
+fn record(ctx: &egui::Context, drawn: Drawn) {
+    let pass = ctx.cumulative_pass_nr();
+    ctx.data_mut(|d| {
+        let entry = d.get_temp_mut_or_default::<(u64, Vec<Drawn>)>(drawn_id());
+        if entry.0 != pass {
+            *entry = (pass, Vec::new());
+        }
+        entry.1.push(drawn);
+    });
+}
+
+/// The view of one figure: its clip's axes and the centre it is seen about, with the scale and
+/// orbit shared by every figure of the view.
 struct Projection {
-    up: DVec3,
-    right: DVec3,
-    forward: DVec3,
+    basis: super::framing::Basis,
     centre: DVec3,
-    /// The root on the ground.
-    ground_origin: DVec3,
-    /// The rest pose's reach from the root (the grid's spacing follows it).
-    radius: f64,
     scale: f64,
     yaw: (f64, f64),
     pitch: (f64, f64),
@@ -124,46 +114,11 @@ struct Projection {
 }
 
 impl Projection {
-    fn new(clip: &Clip, posed: &Posed, camera: &Camera, rect: egui::Rect) -> Self {
-        let rest = pose(clip, 0);
-        let up = clip.up_axis.vector().normalize_or(DVec3::Y);
-        let helper = if up.z.abs() < 0.9 { DVec3::Z } else { DVec3::X };
-        let forward = (helper - up * helper.dot(up)).normalize_or(DVec3::Z);
-        let right = up.cross(forward);
-        let root = posed.canonical[canonical_index(CanonicalJoint::Root)];
-        let height_of = |p: DVec3| p.dot(up);
-        let ground = posed
-            .joints
-            .iter()
-            .map(|&p| height_of(p))
-            .fold(f64::INFINITY, f64::min);
-        let rest_root = rest.canonical[canonical_index(CanonicalJoint::Root)];
-        let radius = rest
-            .joints
-            .iter()
-            .map(|p| (*p - rest_root).length())
-            .fold(1e-6, f64::max);
-        let scale =
-            f64::from(rect.width().min(rect.height())) * 0.42 / radius * f64::from(camera.zoom);
-        Self {
-            up,
-            right,
-            forward,
-            // The view centre: the root, at the body's middle height.
-            centre: root - up * (height_of(root) - ground) * 0.1,
-            ground_origin: root - up * (height_of(root) - ground),
-            radius,
-            scale,
-            yaw: f64::from(camera.yaw).sin_cos(),
-            pitch: f64::from(camera.pitch).sin_cos(),
-            screen_centre: rect.center(),
-        }
-    }
-
     fn project(&self, p: DVec3) -> Pos2 {
         let ((sy, cy), (sp, cp)) = (self.yaw, self.pitch);
+        let b = &self.basis;
         let d = p - self.centre;
-        let (x, y, z) = (d.dot(self.right), d.dot(self.up), d.dot(self.forward));
+        let (x, y, z) = (d.dot(b.right), d.dot(b.up), d.dot(b.forward));
         let x1 = x * cy - z * sy;
         let z1 = x * sy + z * cy;
         let y1 = y * cp - z1 * sp;
@@ -173,80 +128,243 @@ impl Projection {
         )
     }
 
-    /// A ground grid under the root, fixed to the world so travel shows.
-    fn grid(&self, painter: &egui::Painter, stroke: Stroke) {
-        let (o, right, forward) = (self.ground_origin, self.right, self.forward);
-        let spacing = self.radius * 0.5;
+    /// A ground grid under the centre, fixed to the world so travel shows.
+    fn grid(&self, painter: &egui::Painter, ground: f64, spacing: f64, stroke: Stroke) {
+        let b = &self.basis;
+        let o = b.at_height(self.centre, ground);
         let (gx, gz) = (
-            (o.dot(right) / spacing).round(),
-            (o.dot(forward) / spacing).round(),
+            (o.dot(b.right) / spacing).round(),
+            (o.dot(b.forward) / spacing).round(),
         );
-        let at_ground =
-            |a: f64, b: f64| o + right * (a - o.dot(right)) + forward * (b - o.dot(forward));
+        let at = |a: f64, c: f64| {
+            o + b.right * (a - o.dot(b.right)) + b.forward * (c - o.dot(b.forward))
+        };
+        let (a0, a1) = ((gx - 4.0) * spacing, (gx + 4.0) * spacing);
+        let (c0, c1) = ((gz - 4.0) * spacing, (gz + 4.0) * spacing);
         for n in -4..=4 {
             let n = f64::from(n);
-            let (a0, a1) = ((gx - 4.0) * spacing, (gx + 4.0) * spacing);
-            let (b0, b1) = ((gz - 4.0) * spacing, (gz + 4.0) * spacing);
-            let a = (gx + n) * spacing;
-            let b = (gz + n) * spacing;
-            painter.line_segment(
-                [
-                    self.project(at_ground(a, b0)),
-                    self.project(at_ground(a, b1)),
-                ],
-                stroke,
-            );
-            painter.line_segment(
-                [
-                    self.project(at_ground(a0, b)),
-                    self.project(at_ground(a1, b)),
-                ],
-                stroke,
-            );
+            let (a, c) = ((gx + n) * spacing, (gz + n) * spacing);
+            painter.line_segment([self.project(at(a, c0)), self.project(at(a, c1))], stroke);
+            painter.line_segment([self.project(at(a0, c)), self.project(at(a1, c))], stroke);
         }
     }
 }
 
-/// Shows `clip` at `frame` in a square of `size` points; dragging orbits, scrolling zooms.
-pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: Vec2) {
-    let (response, painter) = ui.allocate_painter(size, Sense::drag());
-    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "skeleton view"));
+/// The scale at which a body `height` tall reaching `reach` from its root fits `rect` at any
+/// turn, at the camera's tilt and zoom.
+fn fit_scale(rect: Rect, height: f64, reach: f64, camera: &Camera) -> f64 {
+    const MARGIN: f64 = 1.1;
+    let (sp, cp) = f64::from(camera.pitch).sin_cos();
+    let tall = (height * cp.abs() + 2.0 * reach * sp.abs()) * MARGIN;
+    let wide = 2.0 * reach * MARGIN;
+    let scale =
+        (f64::from(rect.height()) / tall.max(1e-9)).min(f64::from(rect.width()) / wide.max(1e-9));
+    scale * f64::from(camera.zoom)
+}
+
+/// A figure with its framing and pose.
+struct Placed<'a> {
+    figure: Figure<'a>,
+    framing: Arc<Framing>,
+    posed: Posed,
+}
+
+/// Where each figure is seen from: the first leads (it follows its root, or stays on its
+/// anchor); the others keep the same place relative to their own root, so they overlay it.
+fn projections(placed: &[Placed<'_>], camera: &mut Camera, rect: Rect) -> Vec<Projection> {
+    let height = placed.iter().map(|p| p.framing.height).fold(1e-6, f64::max);
+    let reach = placed.iter().map(|p| p.framing.reach).fold(1e-6, f64::max);
+    let scale = fit_scale(rect, height, reach, camera);
+    let Some(lead) = placed.first() else {
+        return Vec::new();
+    };
+    let follow = camera.follows(lead.framing.travelling);
+    let lead_root = lead.posed.root();
+    if camera.anchor_pending {
+        camera.anchor_pending = false;
+        camera.anchor = (!follow).then(|| lead_root.to_array());
+    }
+    let anchor = camera.anchor.map(DVec3::from_array);
+    let lead_centre = match (follow, anchor) {
+        (false, Some(a)) => lead
+            .framing
+            .basis
+            .at_height(a, lead.framing.ground + height * 0.5),
+        _ => lead.framing.centre(lead_root, follow, height),
+    };
+    // The lead's centre as an offset from its root along its ground axes.
+    let lb = lead.framing.basis;
+    let off = lead_centre - lb.at_height(lead_root, lead_centre.dot(lb.up));
+    let (dx, dz) = (off.dot(lb.right), off.dot(lb.forward));
+    let screen_centre = rect.center() + camera.pan();
+    placed
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let b = p.framing.basis;
+            let centre = if i == 0 {
+                lead_centre
+            } else {
+                let root = p.posed.root() + b.right * dx + b.forward * dz;
+                b.at_height(root, p.framing.ground + height * 0.5)
+            };
+            Projection {
+                basis: b,
+                centre,
+                scale,
+                yaw: f64::from(camera.yaw).sin_cos(),
+                pitch: f64::from(camera.pitch).sin_cos(),
+                screen_centre,
+            }
+        })
+        .collect()
+}
+
+/// Paints one figure; returns the rectangle its body covers on screen.
+fn paint_figure(ui: &Ui, painter: &egui::Painter, p: &Placed<'_>, view: &Projection) -> Rect {
+    let visuals = ui.visuals();
+    let ghost = p.figure.style == Style::Ghost;
+    let tint = |c: Color32| if ghost { c.gamma_multiply(0.35) } else { c };
+    let project = |q: DVec3| view.project(q);
+    let (posed, on_body) = (&p.posed, &p.framing.on_body);
+    // The rig's own bones (not those from a reference node off the body, such as one left at
+    // the origin while the hips travel).
+    let rig_stroke = Stroke::new(1.5, tint(Color32::from_gray(150)));
+    let mut body = Rect::NOTHING;
+    for (i, joint) in p.figure.clip.motion.skeleton.joints.iter().enumerate() {
+        let Some(&q) = posed.joints.get(i) else {
+            continue;
+        };
+        if on_body.get(i).copied().unwrap_or(false) {
+            body.extend_with(project(q));
+        }
+        if let Some(parent) = joint.parent
+            && on_body.get(parent).copied().unwrap_or(false)
+            && let Some(&r) = posed.joints.get(parent)
+        {
+            painter.line_segment([project(r), project(q)], rig_stroke);
+        }
+    }
+    let c = |j: CanonicalJoint| project(posed.canonical[canonical_index(j)]);
+    let trunk = if ghost {
+        Color32::from_rgb(120, 160, 230).gamma_multiply(0.6)
+    } else {
+        visuals.strong_text_color()
+    };
+    painter.line_segment(
+        [c(CanonicalJoint::Root), c(CanonicalJoint::Chest)],
+        Stroke::new(4.0, trunk),
+    );
+    let width = if ghost { 5.0 } else { 3.5 };
+    for (k, (from, to)) in LIMB_BONES.iter().enumerate() {
+        painter.line_segment([c(*from), c(*to)], Stroke::new(width, tint(curve_color(k))));
+    }
+    for &q in &posed.canonical {
+        painter.circle_filled(project(q), 3.0, trunk);
+        body.extend_with(project(q));
+    }
+    body
+}
+
+/// One view of `figures` (the first leads: its framing, root and frame), `size` points, named
+/// `label` for assistive technology and tests. Dragging orbits, scrolling zooms, a right or
+/// shift drag pans, a double-click resets.
+pub fn canvas(ui: &mut Ui, figures: &[Figure<'_>], camera: &mut Camera, size: Vec2, label: &str) {
+    let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, label));
     let rect = response.rect;
     painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
     steer(ui, &response, camera);
-    let posed = pose(clip, frame);
-    let view = Projection::new(clip, &posed, camera, rect);
-    let project = |p: DVec3| view.project(p);
-    view.grid(
+    let painter = painter.with_clip_rect(rect);
+    let placed: Vec<Placed<'_>> = figures
+        .iter()
+        .map(|&figure| Placed {
+            figure,
+            framing: framing(ui.ctx(), figure.clip),
+            posed: pose(figure.clip, figure.frame),
+        })
+        .collect();
+    let views = projections(&placed, camera, rect);
+    let (Some(lead), Some(lead_view)) = (placed.first(), views.first()) else {
+        return;
+    };
+    let height = placed.iter().map(|p| p.framing.height).fold(1e-6, f64::max);
+    lead_view.grid(
         &painter,
+        lead.framing.ground,
+        height * 0.25,
         Stroke::new(1.0, ui.visuals().weak_text_color().gamma_multiply(0.5)),
     );
-    // The rig's own bones.
-    let rig_stroke = Stroke::new(1.5, Color32::from_gray(150));
-    for (i, joint) in clip.motion.skeleton.joints.iter().enumerate() {
-        if let (Some(parent), Some(&p)) = (joint.parent, posed.joints.get(i))
-            && let Some(&q) = posed.joints.get(parent)
-        {
-            painter.line_segment([project(q), project(p)], rig_stroke);
+    // Ghosts first, behind.
+    let order = (0..placed.len())
+        .rev()
+        .filter(|&i| placed[i].figure.style == Style::Ghost);
+    let solid = (0..placed.len()).filter(|&i| placed[i].figure.style == Style::Solid);
+    let mut body = Rect::NOTHING;
+    for i in order.chain(solid) {
+        let covered = paint_figure(ui, &painter, &placed[i], &views[i]);
+        if i == 0 {
+            body = covered;
         }
-    }
-    // The trunk axis and the ten limb bones of the model.
-    let c = |j: CanonicalJoint| project(posed.canonical[canonical_index(j)]);
-    painter.line_segment(
-        [c(CanonicalJoint::Root), c(CanonicalJoint::Chest)],
-        Stroke::new(4.0, ui.visuals().strong_text_color()),
-    );
-    for (k, (from, to)) in LIMB_BONES.iter().enumerate() {
-        painter.line_segment([c(*from), c(*to)], Stroke::new(3.5, curve_color(k)));
-    }
-    for &p in &posed.canonical {
-        painter.circle_filled(project(p), 3.0, ui.visuals().strong_text_color());
     }
     painter.text(
         rect.left_top() + Vec2::new(6.0, 4.0),
         egui::Align2::LEFT_TOP,
-        format!("frame {frame}"),
+        format!("frame {}", lead.figure.frame),
         egui::FontId::proportional(12.0),
         ui.visuals().text_color(),
     );
+    record(
+        ui.ctx(),
+        Drawn {
+            label: label.to_string(),
+            canvas: rect,
+            body,
+        },
+    );
+}
+
+/// The camera's controls: follow the root, frame the skeleton (F), reset the view (Home).
+pub fn controls(ui: &mut Ui, camera: &mut Camera, travelling: bool) {
+    let mut follow = camera.follows(travelling);
+    if ui
+        .checkbox(&mut follow, "follow")
+        .on_hover_text("The camera follows the root (on by default for a travelling motion)")
+        .changed()
+    {
+        camera.set_follow(follow);
+    }
+    if ui
+        .small_button("Frame")
+        .on_hover_text("Frame the skeleton (F)")
+        .clicked()
+    {
+        camera.frame_skeleton();
+    }
+    if ui
+        .small_button("Reset")
+        .on_hover_text("Reset the view: orbit, zoom and place (Home, or double-click the view)")
+        .clicked()
+    {
+        camera.reset();
+    }
+}
+
+/// Whether `clip` travels (its camera then follows by default).
+pub fn travels(ctx: &egui::Context, clip: &Clip) -> bool {
+    framing(ctx, clip).travelling
+}
+
+/// Shows `clip` at `frame` in a square of `size` points with the camera's controls under it.
+pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: Vec2) {
+    ui.vertical(|ui| {
+        ui.set_max_width(size.x);
+        let figure = Figure {
+            clip,
+            frame,
+            style: Style::Solid,
+        };
+        canvas(ui, &[figure], camera, size, "skeleton view");
+        ui.horizontal_wrapped(|ui| controls(ui, camera, travels(ui.ctx(), clip)));
+    });
 }

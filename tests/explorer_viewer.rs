@@ -1,0 +1,486 @@
+//! The explorer's skeleton view and playback, driven headless with egui_kittest: framing to the
+//! body (a walk fills the view, a new clip is framed afresh), the camera's F, Home and
+//! double-click, the arrow keys (every press a frame), the loop range, the time on the
+//! scrubber, the ghost overlay of the comparison, and playback asking for repaints at the clip's
+//! frame rate rather than every frame. Real clips (bandai1) where the framing matters: its rig
+//! keeps a reference node at the origin while the hips travel.
+
+#![cfg(feature = "gui")]
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
+
+mod common;
+
+use egui::accesskit::Role;
+use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use mocurve::app::jobs::Source;
+use mocurve::app::skeleton_view::{self, Camera, Drawn};
+use mocurve::app::{Explorer, Settings, View};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+const WALK: &str = "dataset-1_walk_normal_001.bvh";
+const PUNCH: &str = "dataset-1_punch_normal_001.bvh";
+
+/// A folder of a few bandai1 clips (walks, a run, a punch), or None without the real data.
+fn bandai_folder() -> Option<(tempfile::TempDir, PathBuf)> {
+    let bandai = common::mocap_dir()?.join("bandai1");
+    let dir = tempfile::tempdir().unwrap();
+    for name in [
+        WALK,
+        "dataset-1_walk_happy_001.bvh",
+        "dataset-1_walk_sad_001.bvh",
+        "dataset-1_walk_tired_001.bvh",
+        "dataset-1_run_normal_001.bvh",
+        PUNCH,
+    ] {
+        std::fs::copy(bandai.join(name), dir.path().join(name)).unwrap();
+    }
+    let path = dir.path().to_path_buf();
+    Some((dir, path))
+}
+
+fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
+    let app = Explorer::new(source, Settings::default());
+    let mut harness = Harness::builder()
+        .with_size(size)
+        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+/// Steps until the explorer has nothing running or pending, then lets the layout settle.
+fn settle(harness: &mut Harness<'static, Explorer>) {
+    let started = Instant::now();
+    loop {
+        harness.step();
+        if !harness.state().is_busy() {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the explorer did not settle"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(3);
+}
+
+/// Selects a motion as a person would: types its name into the filter, clicks its row.
+fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .click();
+    harness.run_steps(1);
+    harness.state_mut().clear_filter();
+    harness
+        .get_by_role_and_label(Role::TextInput, "Filter")
+        .type_text(name);
+    harness.run_steps(2);
+    harness
+        .get_all_by_role_and_label(Role::Button, name)
+        .next()
+        .unwrap()
+        .click();
+    settle(harness);
+}
+
+/// `n` presses of `key`, each pressed and released, all arriving within one frame (as quick
+/// presses do in a real window between two repaints).
+fn presses_in_one_frame(harness: &mut Harness<'static, Explorer>, key: Key, n: usize) {
+    for _ in 0..n {
+        for pressed in [true, false] {
+            harness.input_mut().events.push(Event::Key {
+                key,
+                physical_key: None,
+                pressed,
+                repeat: false,
+                modifiers: Modifiers::NONE,
+            });
+        }
+    }
+    harness.step();
+}
+
+fn drawn(harness: &Harness<'static, Explorer>, label: &str) -> Drawn {
+    skeleton_view::drawn(&harness.ctx)
+        .into_iter()
+        .find(|d| d.label == label)
+        .unwrap_or_else(|| panic!("no view {label} drawn"))
+}
+
+/// The body's height on screen over the view's.
+fn filled(d: &Drawn) -> f32 {
+    d.body.height() / d.canvas.height()
+}
+
+/// The body lies inside its view (not cropped).
+fn inside(d: &Drawn) -> bool {
+    d.canvas.expand(1.0).contains_rect(d.body)
+}
+
+/// Drags on the skeleton view from its centre by `by`, with `button`.
+fn drag_view(
+    harness: &mut Harness<'static, Explorer>,
+    label: &str,
+    button: PointerButton,
+    by: Vec2,
+) {
+    let at = harness
+        .get_by_role_and_label(Role::Canvas, label)
+        .rect()
+        .center();
+    harness.hover_at(at);
+    harness.step();
+    let button_event = |pos: Pos2, pressed| Event::PointerButton {
+        pos,
+        button,
+        pressed,
+        modifiers: Modifiers::NONE,
+    };
+    harness.event(button_event(at, true));
+    harness.step();
+    for k in 1..=4 {
+        harness.hover_at(at + by * (k as f32 / 4.0));
+        harness.step();
+    }
+    harness.event(button_event(at + by, false));
+    harness.run_steps(2);
+}
+
+fn scroll_over(harness: &mut Harness<'static, Explorer>, label: &str, lines: f32) {
+    let at = harness
+        .get_by_role_and_label(Role::Canvas, label)
+        .rect()
+        .center();
+    harness.hover_at(at);
+    harness.step();
+    harness.event(Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: Vec2::new(0.0, 40.0 * lines),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(6);
+}
+
+#[test]
+fn a_walk_fills_the_view_and_a_new_clip_is_framed_afresh() {
+    let Some((_dir, folder)) = bandai_folder() else {
+        return;
+    };
+    let mut harness = harness_at(Source::Path(folder), [1500.0, 950.0]);
+    select(&mut harness, WALK);
+    let walk = drawn(&harness, "skeleton view");
+    // Framed to the body, not the path from the origin the rig's reference node stays at:
+    // the issue measured about 40 of 360 points.
+    assert!(
+        filled(&walk) > 0.6 && inside(&walk),
+        "walk: body {:?} in view {:?}",
+        walk.body,
+        walk.canvas
+    );
+    assert_eq!(harness.state().camera().follow, None);
+    let follow = harness.get_by_role_and_label(Role::CheckBox, "follow");
+    assert_eq!(
+        follow.accesskit_node().toggled(),
+        Some(egui::accesskit::Toggled::True),
+        "a walk travels: the camera follows it"
+    );
+    // Still framed later in the walk, having travelled.
+    presses_in_one_frame(&mut harness, Key::ArrowRight, 150);
+    harness.run_steps(2);
+    let later = drawn(&harness, "skeleton view");
+    assert!(filled(&later) > 0.6 && inside(&later), "{later:?}");
+    // Zoomed in, then another clip: framed afresh, not cropped.
+    scroll_over(&mut harness, "skeleton view", 5.0);
+    let zoom = harness.state().camera().zoom;
+    assert!(zoom > 1.2, "scrolling zooms in: {zoom}");
+    let zoomed = drawn(&harness, "skeleton view");
+    assert!(filled(&zoomed) > filled(&later));
+    select(&mut harness, PUNCH);
+    let camera = *harness.state().camera();
+    assert_eq!((camera.zoom, camera.pan), (1.0, [0.0; 2]));
+    let punch = drawn(&harness, "skeleton view");
+    assert!(filled(&punch) > 0.5 && inside(&punch), "punch: {punch:?}");
+    let follow = harness.get_by_role_and_label(Role::CheckBox, "follow");
+    assert_eq!(
+        follow.accesskit_node().toggled(),
+        Some(egui::accesskit::Toggled::False),
+        "a punch stays in place: the camera does not follow"
+    );
+}
+
+#[test]
+fn f_home_and_double_click_reset_the_camera() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    let default = Camera::default();
+    // Orbit, zoom and pan, each through the pointer.
+    drag_view(
+        &mut harness,
+        "skeleton view",
+        PointerButton::Primary,
+        Vec2::new(80.0, 30.0),
+    );
+    let orbited = *harness.state().camera();
+    assert!(
+        (orbited.yaw - default.yaw - 0.8).abs() < 0.05,
+        "{orbited:?}"
+    );
+    assert!(
+        (orbited.pitch - default.pitch - 0.3).abs() < 0.05,
+        "{orbited:?}"
+    );
+    scroll_over(&mut harness, "skeleton view", 5.0);
+    drag_view(
+        &mut harness,
+        "skeleton view",
+        PointerButton::Secondary,
+        Vec2::new(-40.0, 25.0),
+    );
+    let moved = *harness.state().camera();
+    assert!(moved.zoom > 1.2, "{moved:?}");
+    assert_eq!(moved.pan, [-40.0, 25.0], "a right drag pans");
+    assert_eq!((moved.yaw, moved.pitch), (orbited.yaw, orbited.pitch));
+    let before = drawn(&harness, "skeleton view");
+    // F frames the skeleton: zoom and pan undone, the orbit kept.
+    harness.key_press(Key::F);
+    harness.run_steps(2);
+    let framed = *harness.state().camera();
+    assert_eq!((framed.zoom, framed.pan), (1.0, [0.0; 2]));
+    assert_eq!((framed.yaw, framed.pitch), (orbited.yaw, orbited.pitch));
+    let after = drawn(&harness, "skeleton view");
+    assert!(
+        inside(&after) && filled(&after) > 0.5,
+        "{before:?} -> {after:?}"
+    );
+    // Home resets the orbit too.
+    harness.key_press(Key::Home);
+    harness.run_steps(2);
+    assert_eq!(*harness.state().camera(), default);
+    // So does a double-click on the view.
+    drag_view(
+        &mut harness,
+        "skeleton view",
+        PointerButton::Primary,
+        Vec2::new(-50.0, 10.0),
+    );
+    scroll_over(&mut harness, "skeleton view", 3.0);
+    assert_ne!(*harness.state().camera(), default);
+    let at = harness
+        .get_by_role_and_label(Role::Canvas, "skeleton view")
+        .rect()
+        .center();
+    harness.hover_at(at);
+    harness.step();
+    for pressed in [true, false, true, false] {
+        harness.input_mut().events.push(Event::PointerButton {
+            pos: at,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+    }
+    harness.run_steps(2);
+    assert_eq!(*harness.state().camera(), default, "double-click resets");
+    // The buttons do the same as the keys.
+    drag_view(
+        &mut harness,
+        "skeleton view",
+        PointerButton::Secondary,
+        Vec2::new(30.0, 0.0),
+    );
+    harness.get_by_role_and_label(Role::Button, "Frame").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().camera().pan, [0.0; 2]);
+    drag_view(
+        &mut harness,
+        "skeleton view",
+        PointerButton::Primary,
+        Vec2::new(30.0, 0.0),
+    );
+    harness.get_by_role_and_label(Role::Button, "Reset").click();
+    harness.run_steps(2);
+    assert_eq!(*harness.state().camera(), default);
+}
+
+#[test]
+fn five_quick_arrow_presses_in_one_frame_step_five_frames() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    assert_eq!(harness.state().player().frame, 0);
+    presses_in_one_frame(&mut harness, Key::ArrowRight, 5);
+    assert_eq!(harness.state().player().frame, 5);
+    presses_in_one_frame(&mut harness, Key::ArrowLeft, 2);
+    assert_eq!(harness.state().player().frame, 3);
+    // One at a time, too.
+    for _ in 0..4 {
+        harness.key_press(Key::ArrowRight);
+    }
+    harness.run_steps(1);
+    assert_eq!(harness.state().player().frame, 7);
+    // Never past either end.
+    presses_in_one_frame(&mut harness, Key::ArrowLeft, 20);
+    assert_eq!(harness.state().player().frame, 0);
+    let frames = harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(0)
+        .unwrap()
+        .frames;
+    presses_in_one_frame(&mut harness, Key::ArrowRight, frames + 10);
+    assert_eq!(harness.state().player().frame, frames - 1);
+}
+
+#[test]
+fn the_scrubber_shows_seconds_and_frames() {
+    let Some((_dir, folder)) = bandai_folder() else {
+        return;
+    };
+    let mut harness = harness_at(Source::Path(folder), [1500.0, 950.0]);
+    select(&mut harness, WALK);
+    harness.get_by_label("0.00 s · frame 0 / 195");
+    presses_in_one_frame(&mut harness, Key::ArrowRight, 71);
+    harness.run_steps(1);
+    // 71 frames at 30 fps.
+    harness.get_by_label("2.37 s · frame 71 / 195");
+}
+
+#[test]
+fn the_loop_range_keeps_playback_inside_it() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    presses_in_one_frame(&mut harness, Key::ArrowRight, 10);
+    harness.key_press(Key::I);
+    harness.run_steps(1);
+    presses_in_one_frame(&mut harness, Key::ArrowRight, 10);
+    harness.key_press(Key::O);
+    harness.run_steps(1);
+    let player = *harness.state().player();
+    assert_eq!((player.loop_in, player.loop_out), (Some(10), Some(21)));
+    harness.get_by_label_contains("loop 10..21");
+    // Played from outside the loop: it jumps in and stays there, wrapping round.
+    presses_in_one_frame(&mut harness, Key::ArrowLeft, 20);
+    assert_eq!(harness.state().player().frame, 0);
+    harness.key_press(Key::Space);
+    let mut seen = Vec::new();
+    for _ in 0..40 {
+        harness.step();
+        seen.push(harness.state().player().frame);
+    }
+    assert!(harness.state().player().playing);
+    assert!(seen.iter().all(|f| (10..21).contains(f)), "{seen:?}");
+    let wraps = seen.windows(2).filter(|w| w[1] < w[0]).count();
+    assert!(wraps >= 5, "loops round: {seen:?}");
+    harness.key_press(Key::Space);
+    harness.run_steps(1);
+    assert!(!harness.state().player().playing);
+    // The buttons: clear, then an out point set by clicking.
+    harness
+        .get_by_role_and_label(Role::Button, "Clear loop")
+        .click();
+    harness.run_steps(2);
+    let player = *harness.state().player();
+    assert_eq!((player.loop_in, player.loop_out), (None, None));
+    harness.get_by_label("no loop");
+    harness.get_by_role_and_label(Role::Button, "Out").click();
+    harness.run_steps(2);
+    let player = *harness.state().player();
+    assert_eq!(
+        (player.loop_in, player.loop_out),
+        (None, Some(player.frame + 1))
+    );
+}
+
+#[test]
+fn playback_asks_for_a_repaint_when_the_next_frame_is_due() {
+    let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
+    let frame_time = harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(0)
+        .unwrap()
+        .frame_time_secs;
+    let delay = |h: &Harness<'static, Explorer>| {
+        h.output().viewport_output[&egui::ViewportId::ROOT].repaint_delay
+    };
+    assert_eq!(delay(&harness), Duration::MAX, "idle: no repaint asked for");
+    harness.key_press(Key::Space);
+    harness.run_steps(3);
+    assert!(harness.state().player().playing);
+    for _ in 0..5 {
+        harness.step();
+        let wait = delay(&harness).as_secs_f64();
+        // Never sooner than the display rate, never later than the next frame of the clip.
+        assert!(
+            (1.0 / 61.0..=frame_time + 1e-3).contains(&wait),
+            "waits {wait} s at {frame_time} s a frame"
+        );
+    }
+    harness.key_press(Key::Space);
+    // Egui repaints once or twice after the key itself.
+    harness.run_steps(3);
+    assert_eq!(
+        delay(&harness),
+        Duration::MAX,
+        "paused: no repaint asked for"
+    );
+}
+
+#[test]
+fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
+    let Some((_dir, folder)) = bandai_folder() else {
+        return;
+    };
+    let mut harness = harness_at(Source::Path(folder), [1600.0, 1000.0]);
+    select(&mut harness, WALK);
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let first = harness.state().results().unwrap().result.matches[0].motion;
+    let name = harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(first)
+        .unwrap()
+        .name
+        .clone();
+    harness.get_by_role_and_label(Role::Button, &name).click();
+    settle(&mut harness);
+    assert_eq!(harness.state().view(), View::Comparison);
+    assert_eq!(harness.state().compare_with(), Some(first));
+    for label in ["query skeleton", "match skeleton"] {
+        let d = drawn(&harness, label);
+        assert!(d.canvas.height() >= 250.0, "{label}: {d:?}");
+        assert!(filled(&d) > 0.55 && inside(&d), "{label}: {d:?}");
+    }
+    harness
+        .get_by_role_and_label(Role::Button, "ghost overlay")
+        .click();
+    harness.run_steps(3);
+    harness.get_by_role_and_label(Role::Canvas, "query and match overlaid");
+    assert!(harness.query_by_label("query skeleton").is_none());
+    let overlay = drawn(&harness, "query and match overlaid");
+    assert!(filled(&overlay) > 0.55 && inside(&overlay), "{overlay:?}");
+    harness.get_by_label_contains("(ghost)");
+    // Both play in step: the match's frame follows the query's through the path.
+    harness.key_press(Key::Space);
+    harness.run_steps(6);
+    assert!(harness.state().player().playing);
+    let overlay = drawn(&harness, "query and match overlaid");
+    assert!(inside(&overlay), "{overlay:?}");
+    harness.key_press(Key::Space);
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Canvas, "query and match overlaid")
+        .scroll_to_me();
+    harness.run_steps(3);
+    harness.snapshot("viewer_comparison_ghost");
+}
