@@ -89,7 +89,12 @@ fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
 /// `n` presses of `key`, each pressed and released, all arriving within one frame (as quick
 /// presses do in a real window between two repaints).
 fn presses_in_one_frame(harness: &mut Harness<'static, Explorer>, key: Key, n: usize) {
-    for _ in 0..n {
+    keys_in_one_frame(harness, &vec![key; n]);
+}
+
+/// `keys` pressed and released in this order, all within one frame.
+fn keys_in_one_frame(harness: &mut Harness<'static, Explorer>, keys: &[Key]) {
+    for &key in keys {
         for pressed in [true, false] {
             harness.input_mut().events.push(Event::Key {
                 key,
@@ -101,6 +106,19 @@ fn presses_in_one_frame(harness: &mut Harness<'static, Explorer>, key: Key, n: u
         }
     }
     harness.step();
+}
+
+/// Hides what changes from run to run before a snapshot: timings and the temporary folder's
+/// name, from each such label's left edge, a fixed width.
+fn mask_changing(harness: &mut Harness<'static, Explorer>) {
+    let rects: Vec<egui::Rect> = harness
+        .query_all_by_label_contains(" ms")
+        .chain(harness.query_all_by_label_contains("motions, 0 failed"))
+        .map(|n| egui::Rect::from_min_size(n.rect().min, egui::vec2(420.0, n.rect().height())))
+        .collect();
+    for rect in rects {
+        harness.mask(rect);
+    }
 }
 
 fn drawn(harness: &Harness<'static, Explorer>, label: &str) -> Drawn {
@@ -320,6 +338,12 @@ fn five_quick_arrow_presses_in_one_frame_step_five_frames() {
     }
     harness.run_steps(1);
     assert_eq!(harness.state().player().frame, 7);
+    // Keys that came in one slow frame act in their order: → → → I → → O.
+    use Key::{ArrowRight as R, I, O};
+    keys_in_one_frame(&mut harness, &[R, R, R, I, R, R, O]);
+    let player = *harness.state().player();
+    assert_eq!(player.frame, 12);
+    assert_eq!((player.loop_in, player.loop_out), (Some(10), Some(13)));
     // Never past either end.
     presses_in_one_frame(&mut harness, Key::ArrowLeft, 20);
     assert_eq!(harness.state().player().frame, 0);
@@ -482,5 +506,6 @@ fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
         .get_by_role_and_label(Role::Canvas, "query and match overlaid")
         .scroll_to_me();
     harness.run_steps(3);
+    mask_changing(&mut harness);
     harness.snapshot("viewer_comparison_ghost");
 }

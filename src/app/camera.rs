@@ -1,5 +1,5 @@
-//! The skeleton view's camera: orbit by dragging, zoom by scrolling, pan by dragging with the
-//! right or middle button (or with shift); it follows the root of a travelling motion or stays
+//! The skeleton view's camera: orbit by dragging, zoom by the wheel (Ctrl + wheel in a scrolling
+//! page), pan by dragging with the right or middle button (or with shift); it follows the root of a travelling motion or stays
 //! put. F frames the skeleton, Home and a double-click reset the view, and a new clip is framed
 //! afresh (see [`super::framing`] for what "framed" means).
 
@@ -83,8 +83,18 @@ impl Camera {
     }
 }
 
-/// Dragging orbits, a right, middle or shift drag pans, scrolling zooms, a double-click resets.
-pub fn steer(ui: &Ui, response: &Response, camera: &mut Camera) {
+/// How the wheel acts on a view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wheel {
+    /// The wheel zooms (a view that is not in a scrolling page).
+    Zooms,
+    /// The wheel scrolls the page; Ctrl + wheel (or a pinch) zooms.
+    Scrolls,
+}
+
+/// Dragging orbits, a right, middle or shift drag pans, the wheel (or Ctrl + wheel, a pinch)
+/// zooms, a double-click resets.
+pub fn steer(ui: &Ui, response: &Response, camera: &mut Camera, wheel: Wheel) {
     if response.double_clicked() {
         camera.reset();
         return;
@@ -101,12 +111,17 @@ pub fn steer(ui: &Ui, response: &Response, camera: &mut Camera) {
         camera.yaw += d.x * 0.01;
         camera.pitch = (camera.pitch + d.y * 0.01).clamp(-1.5, 1.5);
     }
-    if response.hovered() {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            camera.zoom = (camera.zoom * (1.0 + scroll * 0.002)).clamp(0.2, 8.0);
-            // The view's scroll, not the page's (the comparison scrolls).
-            ui.ctx().input_mut(|i| i.smooth_scroll_delta = Vec2::ZERO);
-        }
+    if !response.hovered() {
+        return;
+    }
+    // Ctrl + wheel and pinches arrive as a zoom factor, never as a scroll.
+    let (pinch, scroll) = ui.input(|i| (i.zoom_delta(), i.smooth_scroll_delta.y));
+    let mut factor = pinch;
+    if wheel == Wheel::Zooms && scroll != 0.0 {
+        factor *= 1.0 + scroll * 0.002;
+        ui.ctx().input_mut(|i| i.smooth_scroll_delta = Vec2::ZERO);
+    }
+    if factor != 1.0 {
+        camera.zoom = (camera.zoom * factor).clamp(0.2, 8.0);
     }
 }

@@ -3,7 +3,7 @@
 //! in one view with one camera, the match as a translucent ghost.
 
 use super::comparison::{ComparisonKey, CurveView, aligned_frame};
-use super::skeleton_view::{self, Camera, Figure, Style};
+use super::skeleton_view::{self, Camera, Canvas, Figure, Style, Wheel};
 use super::transport::{Player, Span, transport};
 use crate::library::Clip;
 use egui::{Ui, Vec2};
@@ -85,26 +85,40 @@ pub fn show(
                 "query frame {} (solid) with the match's aligned frame {other} (ghost)",
                 a + local
             ));
-            let width = ui.available_width();
-            let size = Vec2::new(width.clamp(120.0, 760.0), (width * 0.5).clamp(120.0, 380.0));
-            skeleton_view::canvas(
-                ui,
-                &[query, ghost],
-                camera,
-                size,
-                "query and match overlaid",
-            );
+            let width = visible_width(ui);
+            let view = Canvas {
+                size: Vec2::new(width.clamp(120.0, 760.0), (width * 0.7).clamp(160.0, 400.0)),
+                label: "query and match overlaid",
+                wheel: Wheel::Scrolls,
+            };
+            skeleton_view::canvas(ui, &[query, ghost], camera, view);
         }
     }
 }
 
+/// A square view in the scrolling comparison (Ctrl + wheel zooms it).
+fn square(side: f32, label: &str) -> Canvas<'_> {
+    Canvas {
+        size: Vec2::splat(side),
+        label,
+        wheel: Wheel::Scrolls,
+    }
+}
+
+/// The width left on screen (the scroll area's content can be wider than its view).
+fn visible_width(ui: &Ui) -> f32 {
+    ui.available_width()
+        .min(ui.clip_rect().right() - ui.cursor().left())
+        .max(0.0)
+}
+
 /// The query and the match in two views with one camera.
 fn side_by_side(ui: &mut Ui, query: Figure<'_>, candidate: Figure<'_>, camera: &mut Camera) {
-    let side = ((ui.available_width() - 12.0) / 2.0).clamp(120.0, 380.0);
+    let side = ((visible_width(ui) - 12.0) / 2.0).clamp(120.0, 380.0);
     ui.horizontal(|ui| {
         ui.vertical(|ui| {
             ui.label(format!("query, frame {}", query.frame));
-            skeleton_view::canvas(ui, &[query], camera, Vec2::splat(side), "query skeleton");
+            skeleton_view::canvas(ui, &[query], camera, square(side, "query skeleton"));
         });
         ui.vertical(|ui| {
             ui.label(format!("match, aligned frame {}", candidate.frame));
@@ -118,7 +132,7 @@ fn side_by_side(ui: &mut Ui, query: Figure<'_>, candidate: Figure<'_>, camera: &
                 anchor_pending: false,
                 ..*camera
             };
-            skeleton_view::canvas(ui, &[solid], &mut own, Vec2::splat(side), "match skeleton");
+            skeleton_view::canvas(ui, &[solid], &mut own, square(side, "match skeleton"));
             *camera = Camera {
                 anchor: camera.anchor,
                 anchor_pending: camera.anchor_pending,

@@ -15,18 +15,14 @@ impl Explorer {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (space, enter, escape, open) = ctx.input(|i| {
+        let (enter, escape, open) = ctx.input(|i| {
             (
-                i.key_pressed(egui::Key::Space),
                 i.key_pressed(egui::Key::Enter),
                 i.key_pressed(egui::Key::Escape),
                 i.modifiers.command && i.key_pressed(egui::Key::O),
             )
         });
         self.viewer_keys(ctx);
-        if space {
-            self.player.playing = !self.player.playing;
-        }
         if enter {
             if self.search.query.is_none() {
                 self.set_query_from_selection();

@@ -1,7 +1,8 @@
 //! The explorer's playback and viewer keys: the player advanced on egui's clock with a repaint
 //! asked for when its next frame is due (not every frame: playing a clip at 30 fps paints about
-//! 30 frames a second), and the keys of the viewer — ← → step a frame per press (every press of
-//! the frame counted, not one), I and O set the loop, F frames the skeleton, Home resets it.
+//! 30 frames a second), and the keys of the viewer — space plays and pauses, ← → step a frame
+//! per press (every press a frame brings, in order, not one per frame), I and O set the loop, F
+//! frames the skeleton, Home resets it.
 
 use super::transport::Span;
 use super::{Explorer, View};
@@ -38,36 +39,71 @@ impl Explorer {
         }
     }
 
-    /// The viewer's keys (when no widget has the keyboard).
+    /// The viewer's keys (when no widget has the keyboard), taken in the order they came: a
+    /// slow frame can hold several quick presses (each arrow press steps a frame, and "→ → I"
+    /// sets the in point two frames on).
     pub(super) fn viewer_keys(&mut self, ctx: &egui::Context) {
-        // Every press counts: several quick presses can arrive within one frame.
-        let (left, right, set_in, set_out, frame, home) = ctx.input(|i| {
-            (
-                i.num_presses(Key::ArrowLeft),
-                i.num_presses(Key::ArrowRight),
-                i.key_pressed(Key::I),
-                i.key_pressed(Key::O) && !i.modifiers.command,
-                i.key_pressed(Key::F),
-                i.key_pressed(Key::Home),
-            )
-        });
-        if left != right
-            && let Some(span) = self.playback_span()
-        {
-            let delta = right as isize - left as isize;
-            self.player.step(delta, &span);
-        }
-        if set_in {
-            self.player.set_in();
-        }
-        if set_out {
-            self.player.set_out();
-        }
-        if frame {
-            self.camera.frame_skeleton();
-        }
-        if home {
-            self.camera.reset();
+        let keys: Vec<ViewerKey> = ctx.input(|i| i.events.iter().filter_map(viewer_key).collect());
+        let span = self.playback_span();
+        for key in keys {
+            match key {
+                ViewerKey::Step(delta) => {
+                    if let Some(span) = &span {
+                        self.player.step(delta, span);
+                    }
+                }
+                ViewerKey::PlayPause => self.player.playing = !self.player.playing,
+                ViewerKey::In => self.player.set_in(),
+                ViewerKey::Out => self.player.set_out(),
+                ViewerKey::Frame => self.camera.frame_skeleton(),
+                ViewerKey::Home => self.camera.reset(),
+            }
         }
     }
+}
+
+/// What a key of the viewer does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ViewerKey {
+    /// Frames on (or back): ← →, with shift ten at a time.
+    Step(isize),
+    /// Space.
+    PlayPause,
+    /// I: the loop's in point.
+    In,
+    /// O: the loop's out point.
+    Out,
+    /// F: frame the skeleton.
+    Frame,
+    /// Home: reset the view.
+    Home,
+}
+
+/// The viewer's key an event presses, if any (Ctrl and Alt combinations are others').
+fn viewer_key(event: &egui::Event) -> Option<ViewerKey> {
+    let egui::Event::Key {
+        key,
+        pressed: true,
+        repeat,
+        modifiers,
+        ..
+    } = event
+    else {
+        return None;
+    };
+    if modifiers.command || modifiers.ctrl || modifiers.alt {
+        return None;
+    }
+    let step = if modifiers.shift { 10 } else { 1 };
+    Some(match key {
+        Key::ArrowLeft => ViewerKey::Step(-step),
+        Key::ArrowRight => ViewerKey::Step(step),
+        // Held down, space would toggle on every repeat.
+        Key::Space if !repeat => ViewerKey::PlayPause,
+        Key::I => ViewerKey::In,
+        Key::O => ViewerKey::Out,
+        Key::F => ViewerKey::Frame,
+        Key::Home => ViewerKey::Home,
+        _ => return None,
+    })
 }

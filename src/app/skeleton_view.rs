@@ -4,8 +4,8 @@
 //! trunk and ten limb bones are coloured, as the curves are. A second clip can be drawn in the
 //! same view as a translucent ghost (the comparison's overlay).
 
-pub use super::camera::Camera;
 use super::camera::steer;
+pub use super::camera::{Camera, Wheel};
 use super::framing::{Framing, Posed, framing, pose};
 use crate::library::Clip;
 use crate::motion::CanonicalJoint;
@@ -266,15 +266,23 @@ fn paint_figure(ui: &Ui, painter: &egui::Painter, p: &Placed<'_>, view: &Project
     body
 }
 
-/// One view of `figures` (the first leads: its framing, root and frame), `size` points, named
-/// `label` for assistive technology and tests. Dragging orbits, scrolling zooms, a right or
-/// shift drag pans, a double-click resets.
-pub fn canvas(ui: &mut Ui, figures: &[Figure<'_>], camera: &mut Camera, size: Vec2, label: &str) {
+/// A view's size (points), its name for assistive technology and tests, and what its wheel does.
+#[derive(Debug, Clone, Copy)]
+pub struct Canvas<'a> {
+    pub size: Vec2,
+    pub label: &'a str,
+    pub wheel: Wheel,
+}
+
+/// One view of `figures` (the first leads: its framing, root and frame). Dragging orbits, the
+/// wheel zooms, a right or shift drag pans, a double-click resets.
+pub fn canvas(ui: &mut Ui, figures: &[Figure<'_>], camera: &mut Camera, view: Canvas<'_>) {
+    let Canvas { size, label, wheel } = view;
     let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, label));
     let rect = response.rect;
     painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
-    steer(ui, &response, camera);
+    steer(ui, &response, camera, wheel);
     let painter = painter.with_clip_rect(rect);
     let placed: Vec<Placed<'_>> = figures
         .iter()
@@ -364,7 +372,12 @@ pub fn show(ui: &mut Ui, clip: &Clip, frame: usize, camera: &mut Camera, size: V
             frame,
             style: Style::Solid,
         };
-        canvas(ui, &[figure], camera, size, "skeleton view");
+        let view = Canvas {
+            size,
+            label: "skeleton view",
+            wheel: Wheel::Zooms,
+        };
+        canvas(ui, &[figure], camera, view);
         ui.horizontal_wrapped(|ui| controls(ui, camera, travels(ui.ctx(), clip)));
     });
 }
