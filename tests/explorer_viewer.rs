@@ -218,6 +218,33 @@ fn a_walk_fills_the_view_and_a_new_clip_is_framed_afresh() {
     assert!(zoom > 1.2, "scrolling zooms in: {zoom}");
     let zoomed = drawn(&harness, "skeleton view");
     assert!(filled(&zoomed) > filled(&later));
+    // Follow turned off: the camera stays where the body was and the walk moves away from the
+    // view's centre; F frames it again where it is now.
+    harness.key_press(Key::F);
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::CheckBox, "follow")
+        .click();
+    harness.run_steps(2);
+    let camera = *harness.state().camera();
+    assert_eq!(camera.follow, Some(false));
+    assert!(camera.anchor.is_some(), "{camera:?}");
+    let centre_gap = |d: &Drawn| (d.body.center() - d.canvas.center()).length();
+    let stayed = drawn(&harness, "skeleton view");
+    presses_in_one_frame(&mut harness, Key::ArrowLeft, 120);
+    harness.run_steps(2);
+    let away = drawn(&harness, "skeleton view");
+    assert!(
+        centre_gap(&away) > centre_gap(&stayed) + 20.0,
+        "{stayed:?} -> {away:?}"
+    );
+    harness.key_press(Key::F);
+    harness.run_steps(2);
+    let framed = drawn(&harness, "skeleton view");
+    assert!(
+        centre_gap(&framed) < centre_gap(&away) - 20.0 && inside(&framed),
+        "{away:?} -> {framed:?}"
+    );
     select(&mut harness, PUNCH);
     let camera = *harness.state().camera();
     assert_eq!((camera.zoom, camera.pan), (1.0, [0.0; 2]));
@@ -485,6 +512,25 @@ fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
         assert!(d.canvas.height() >= 250.0, "{label}: {d:?}");
         assert!(filled(&d) > 0.55 && inside(&d), "{label}: {d:?}");
     }
+    // In the scrolling comparison the wheel scrolls the page; Ctrl + wheel (a zoom) zooms.
+    harness
+        .get_by_role_and_label(Role::Canvas, "query skeleton")
+        .scroll_to_me();
+    harness.run_steps(3);
+    scroll_over(&mut harness, "query skeleton", -3.0);
+    assert_eq!(harness.state().camera().zoom, 1.0);
+    let at = harness
+        .get_by_role_and_label(Role::Canvas, "query skeleton")
+        .rect()
+        .center();
+    harness.hover_at(at);
+    harness.step();
+    harness.event(Event::Zoom(1.25));
+    harness.run_steps(2);
+    let zoom = harness.state().camera().zoom;
+    assert!((zoom - 1.25).abs() < 1e-4, "zoom {zoom}");
+    harness.key_press(Key::F);
+    harness.run_steps(2);
     harness
         .get_by_role_and_label(Role::Button, "ghost overlay")
         .click();
