@@ -41,6 +41,14 @@ fn bandai_folder() -> Option<(tempfile::TempDir, PathBuf)> {
     Some((dir, path))
 }
 
+/// The explorer on a few bandai1 clips with the walk shown (None without the real data).
+fn on_the_walk(size: [f32; 2]) -> Option<(tempfile::TempDir, Harness<'static, Explorer>)> {
+    let (dir, folder) = bandai_folder()?;
+    let mut harness = harness_at(Source::Path(folder), size);
+    select(&mut harness, WALK);
+    Some((dir, harness))
+}
+
 fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
     let app = Explorer::new(source, Settings::default());
     let mut harness = Harness::builder()
@@ -69,10 +77,7 @@ fn settle(harness: &mut Harness<'static, Explorer>) {
 
 /// Selects a motion as a person would: types its name into the filter, clicks its row.
 fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .click();
-    harness.run_steps(1);
+    click(harness, Role::TextInput, "Filter", 1);
     harness.state_mut().clear_filter();
     harness
         .get_by_role_and_label(Role::TextInput, "Filter")
@@ -139,18 +144,48 @@ fn inside(d: &Drawn) -> bool {
 }
 
 /// Drags on the skeleton view from its centre by `by`, with `button`.
-fn drag_view(
-    harness: &mut Harness<'static, Explorer>,
-    label: &str,
-    button: PointerButton,
-    by: Vec2,
-) {
+/// What the library lists of its first clip.
+fn first_clip(harness: &Harness<'static, Explorer>) -> mocurve::app::clips::ClipInfo {
+    harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(0)
+        .unwrap()
+        .clone()
+}
+
+/// Presses and releases `key`, then lets egui settle.
+fn press(harness: &mut Harness<'static, Explorer>, key: Key) {
+    harness.key_press(key);
+    harness.run_steps(2);
+}
+
+/// Clicks the widget of `role` named `label`, then runs `steps` frames.
+fn click(harness: &mut Harness<'static, Explorer>, role: Role, label: &str, steps: usize) {
+    harness.get_by_role_and_label(role, label).click();
+    harness.run_steps(steps);
+}
+
+/// Puts the pointer on the middle of the view named `label`; returns where that is.
+fn hover_view(harness: &mut Harness<'static, Explorer>, label: &str) -> Pos2 {
     let at = harness
         .get_by_role_and_label(Role::Canvas, label)
         .rect()
         .center();
     harness.hover_at(at);
     harness.step();
+    at
+}
+
+fn drag_view(
+    harness: &mut Harness<'static, Explorer>,
+    label: &str,
+    button: PointerButton,
+    by: Vec2,
+) {
+    let at = hover_view(harness, label);
     let button_event = |pos: Pos2, pressed| Event::PointerButton {
         pos,
         button,
@@ -167,13 +202,18 @@ fn drag_view(
     harness.run_steps(2);
 }
 
+/// Drags on the motion view's skeleton: orbits.
+fn orbit(harness: &mut Harness<'static, Explorer>, by: Vec2) {
+    drag_view(harness, "skeleton view", PointerButton::Primary, by);
+}
+
+/// Right-drags on the motion view's skeleton: pans.
+fn pan(harness: &mut Harness<'static, Explorer>, by: Vec2) {
+    drag_view(harness, "skeleton view", PointerButton::Secondary, by);
+}
+
 fn scroll_over(harness: &mut Harness<'static, Explorer>, label: &str, lines: f32) {
-    let at = harness
-        .get_by_role_and_label(Role::Canvas, label)
-        .rect()
-        .center();
-    harness.hover_at(at);
-    harness.step();
+    hover_view(harness, label);
     harness.event(Event::MouseWheel {
         unit: egui::MouseWheelUnit::Point,
         delta: Vec2::new(0.0, 40.0 * lines),
@@ -186,11 +226,9 @@ fn scroll_over(harness: &mut Harness<'static, Explorer>, label: &str, lines: f32
 
 #[test]
 fn a_walk_fills_the_view_and_a_new_clip_is_framed_afresh() {
-    let Some((_dir, folder)) = bandai_folder() else {
+    let Some((_dir, mut harness)) = on_the_walk([1500.0, 950.0]) else {
         return;
     };
-    let mut harness = harness_at(Source::Path(folder), [1500.0, 950.0]);
-    select(&mut harness, WALK);
     let walk = drawn(&harness, "skeleton view");
     // Framed to the body, not the path from the origin the rig's reference node stays at:
     // the issue measured about 40 of 360 points.
@@ -220,12 +258,8 @@ fn a_walk_fills_the_view_and_a_new_clip_is_framed_afresh() {
     assert!(filled(&zoomed) > filled(&later));
     // Follow turned off: the camera stays where the body was and the walk moves away from the
     // view's centre; F frames it again where it is now.
-    harness.key_press(Key::F);
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::CheckBox, "follow")
-        .click();
-    harness.run_steps(2);
+    press(&mut harness, Key::F);
+    click(&mut harness, Role::CheckBox, "follow", 2);
     let camera = *harness.state().camera();
     assert_eq!(camera.follow, Some(false));
     assert!(camera.anchor.is_some(), "{camera:?}");
@@ -238,8 +272,7 @@ fn a_walk_fills_the_view_and_a_new_clip_is_framed_afresh() {
         centre_gap(&away) > centre_gap(&stayed) + 20.0,
         "{stayed:?} -> {away:?}"
     );
-    harness.key_press(Key::F);
-    harness.run_steps(2);
+    press(&mut harness, Key::F);
     let framed = drawn(&harness, "skeleton view");
     assert!(
         centre_gap(&framed) < centre_gap(&away) - 20.0 && inside(&framed),
@@ -263,12 +296,7 @@ fn f_home_and_double_click_reset_the_camera() {
     let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
     let default = Camera::default();
     // Orbit, zoom and pan, each through the pointer.
-    drag_view(
-        &mut harness,
-        "skeleton view",
-        PointerButton::Primary,
-        Vec2::new(80.0, 30.0),
-    );
+    orbit(&mut harness, Vec2::new(80.0, 30.0));
     let orbited = *harness.state().camera();
     assert!(
         (orbited.yaw - default.yaw - 0.8).abs() < 0.05,
@@ -279,20 +307,14 @@ fn f_home_and_double_click_reset_the_camera() {
         "{orbited:?}"
     );
     scroll_over(&mut harness, "skeleton view", 5.0);
-    drag_view(
-        &mut harness,
-        "skeleton view",
-        PointerButton::Secondary,
-        Vec2::new(-40.0, 25.0),
-    );
+    pan(&mut harness, Vec2::new(-40.0, 25.0));
     let moved = *harness.state().camera();
     assert!(moved.zoom > 1.2, "{moved:?}");
     assert_eq!(moved.pan, [-40.0, 25.0], "a right drag pans");
     assert_eq!((moved.yaw, moved.pitch), (orbited.yaw, orbited.pitch));
     let before = drawn(&harness, "skeleton view");
     // F frames the skeleton: zoom and pan undone, the orbit kept.
-    harness.key_press(Key::F);
-    harness.run_steps(2);
+    press(&mut harness, Key::F);
     let framed = *harness.state().camera();
     assert_eq!((framed.zoom, framed.pan), (1.0, [0.0; 2]));
     assert_eq!((framed.yaw, framed.pitch), (orbited.yaw, orbited.pitch));
@@ -302,24 +324,13 @@ fn f_home_and_double_click_reset_the_camera() {
         "{before:?} -> {after:?}"
     );
     // Home resets the orbit too.
-    harness.key_press(Key::Home);
-    harness.run_steps(2);
+    press(&mut harness, Key::Home);
     assert_eq!(*harness.state().camera(), default);
     // So does a double-click on the view.
-    drag_view(
-        &mut harness,
-        "skeleton view",
-        PointerButton::Primary,
-        Vec2::new(-50.0, 10.0),
-    );
+    orbit(&mut harness, Vec2::new(-50.0, 10.0));
     scroll_over(&mut harness, "skeleton view", 3.0);
     assert_ne!(*harness.state().camera(), default);
-    let at = harness
-        .get_by_role_and_label(Role::Canvas, "skeleton view")
-        .rect()
-        .center();
-    harness.hover_at(at);
-    harness.step();
+    let at = hover_view(&mut harness, "skeleton view");
     for pressed in [true, false, true, false] {
         harness.input_mut().events.push(Event::PointerButton {
             pos: at,
@@ -331,23 +342,11 @@ fn f_home_and_double_click_reset_the_camera() {
     harness.run_steps(2);
     assert_eq!(*harness.state().camera(), default, "double-click resets");
     // The buttons do the same as the keys.
-    drag_view(
-        &mut harness,
-        "skeleton view",
-        PointerButton::Secondary,
-        Vec2::new(30.0, 0.0),
-    );
-    harness.get_by_role_and_label(Role::Button, "Frame").click();
-    harness.run_steps(2);
+    pan(&mut harness, Vec2::new(30.0, 0.0));
+    click(&mut harness, Role::Button, "Frame", 2);
     assert_eq!(harness.state().camera().pan, [0.0; 2]);
-    drag_view(
-        &mut harness,
-        "skeleton view",
-        PointerButton::Primary,
-        Vec2::new(30.0, 0.0),
-    );
-    harness.get_by_role_and_label(Role::Button, "Reset").click();
-    harness.run_steps(2);
+    orbit(&mut harness, Vec2::new(30.0, 0.0));
+    click(&mut harness, Role::Button, "Reset", 2);
     assert_eq!(*harness.state().camera(), default);
 }
 
@@ -374,25 +373,16 @@ fn five_quick_arrow_presses_in_one_frame_step_five_frames() {
     // Never past either end.
     presses_in_one_frame(&mut harness, Key::ArrowLeft, 20);
     assert_eq!(harness.state().player().frame, 0);
-    let frames = harness
-        .state()
-        .library()
-        .unwrap()
-        .clips
-        .info(0)
-        .unwrap()
-        .frames;
+    let frames = first_clip(&harness).frames;
     presses_in_one_frame(&mut harness, Key::ArrowRight, frames + 10);
     assert_eq!(harness.state().player().frame, frames - 1);
 }
 
 #[test]
 fn the_scrubber_shows_seconds_and_frames() {
-    let Some((_dir, folder)) = bandai_folder() else {
+    let Some((_dir, mut harness)) = on_the_walk([1500.0, 950.0]) else {
         return;
     };
-    let mut harness = harness_at(Source::Path(folder), [1500.0, 950.0]);
-    select(&mut harness, WALK);
     harness.get_by_label("0.00 s · frame 0 / 195");
     presses_in_one_frame(&mut harness, Key::ArrowRight, 71);
     harness.run_steps(1);
@@ -429,15 +419,11 @@ fn the_loop_range_keeps_playback_inside_it() {
     harness.run_steps(1);
     assert!(!harness.state().player().playing);
     // The buttons: clear, then an out point set by clicking.
-    harness
-        .get_by_role_and_label(Role::Button, "Clear loop")
-        .click();
-    harness.run_steps(2);
+    click(&mut harness, Role::Button, "Clear loop", 2);
     let player = *harness.state().player();
     assert_eq!((player.loop_in, player.loop_out), (None, None));
     harness.get_by_label("no loop");
-    harness.get_by_role_and_label(Role::Button, "Out").click();
-    harness.run_steps(2);
+    click(&mut harness, Role::Button, "Out", 2);
     let player = *harness.state().player();
     assert_eq!(
         (player.loop_in, player.loop_out),
@@ -448,14 +434,7 @@ fn the_loop_range_keeps_playback_inside_it() {
 #[test]
 fn playback_asks_for_a_repaint_when_the_next_frame_is_due() {
     let mut harness = harness_at(Source::Demo, [1500.0, 950.0]);
-    let frame_time = harness
-        .state()
-        .library()
-        .unwrap()
-        .clips
-        .info(0)
-        .unwrap()
-        .frame_time_secs;
+    let frame_time = first_clip(&harness).frame_time_secs;
     let delay = |h: &Harness<'static, Explorer>| {
         h.output().viewport_output[&egui::ViewportId::ROOT].repaint_delay
     };
@@ -484,11 +463,9 @@ fn playback_asks_for_a_repaint_when_the_next_frame_is_due() {
 
 #[test]
 fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
-    let Some((_dir, folder)) = bandai_folder() else {
+    let Some((_dir, mut harness)) = on_the_walk([1600.0, 1000.0]) else {
         return;
     };
-    let mut harness = harness_at(Source::Path(folder), [1600.0, 1000.0]);
-    select(&mut harness, WALK);
     harness
         .get_by_role_and_label(Role::Button, "Use as query")
         .click();
@@ -519,22 +496,13 @@ fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
     harness.run_steps(3);
     scroll_over(&mut harness, "query skeleton", -3.0);
     assert_eq!(harness.state().camera().zoom, 1.0);
-    let at = harness
-        .get_by_role_and_label(Role::Canvas, "query skeleton")
-        .rect()
-        .center();
-    harness.hover_at(at);
-    harness.step();
+    hover_view(&mut harness, "query skeleton");
     harness.event(Event::Zoom(1.25));
     harness.run_steps(2);
     let zoom = harness.state().camera().zoom;
     assert!((zoom - 1.25).abs() < 1e-4, "zoom {zoom}");
-    harness.key_press(Key::F);
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Button, "ghost overlay")
-        .click();
-    harness.run_steps(3);
+    press(&mut harness, Key::F);
+    click(&mut harness, Role::Button, "ghost overlay", 3);
     harness.get_by_role_and_label(Role::Canvas, "query and match overlaid");
     assert!(harness.query_by_label("query skeleton").is_none());
     let overlay = drawn(&harness, "query and match overlaid");
@@ -546,8 +514,7 @@ fn the_comparison_shows_large_skeletons_side_by_side_or_overlaid_as_a_ghost() {
     assert!(harness.state().player().playing);
     let overlay = drawn(&harness, "query and match overlaid");
     assert!(inside(&overlay), "{overlay:?}");
-    harness.key_press(Key::Space);
-    harness.run_steps(2);
+    press(&mut harness, Key::Space);
     harness
         .get_by_role_and_label(Role::Canvas, "query and match overlaid")
         .scroll_to_me();

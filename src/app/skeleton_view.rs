@@ -7,6 +7,7 @@
 use super::camera::steer;
 pub use super::camera::{Camera, Wheel};
 use super::framing::{Framing, Posed, framing, pose};
+use super::transport::tool_button;
 use crate::library::Clip;
 use crate::motion::CanonicalJoint;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
@@ -342,18 +343,11 @@ pub fn controls(ui: &mut Ui, camera: &mut Camera, travelling: bool) {
     {
         camera.set_follow(follow);
     }
-    if ui
-        .small_button("Frame")
-        .on_hover_text("Frame the skeleton (F)")
-        .clicked()
-    {
+    if tool_button(ui, "Frame", "Frame the skeleton (F)") {
         camera.frame_skeleton();
     }
-    if ui
-        .small_button("Reset")
-        .on_hover_text("Reset the view: orbit, zoom and place (Home, or double-click the view)")
-        .clicked()
-    {
+    let reset = "Reset the view: orbit, zoom and place (Home, or double-click the view)";
+    if tool_button(ui, "Reset", reset) {
         camera.reset();
     }
 }

@@ -173,20 +173,17 @@ pub fn transport(ui: &mut Ui, player: &mut Player, span: &Span) {
     ui.horizontal_wrapped(|ui| loop_row(ui, player, span));
 }
 
+/// A small button with its tooltip; whether it was clicked.
+pub fn tool_button(ui: &mut Ui, text: &str, hover: &str) -> bool {
+    ui.small_button(text).on_hover_text(hover).clicked()
+}
+
 /// The loop's buttons and the speed.
 fn loop_row(ui: &mut Ui, player: &mut Player, span: &Span) {
-    if ui
-        .small_button("In")
-        .on_hover_text("The loop starts at this frame (I)")
-        .clicked()
-    {
+    if tool_button(ui, "In", "The loop starts at this frame (I)") {
         player.set_in();
     }
-    if ui
-        .small_button("Out")
-        .on_hover_text("The loop ends on this frame (O)")
-        .clicked()
-    {
+    if tool_button(ui, "Out", "The loop ends on this frame (O)") {
         player.set_out();
     }
     if player.loop_in.is_some() || player.loop_out.is_some() {
@@ -199,7 +196,7 @@ fn loop_row(ui: &mut Ui, player: &mut Player, span: &Span) {
             range.end as f64 * span.frame_time
         ))
         .on_hover_text("Playback stays in these frames (end exclusive)");
-        if ui.small_button("Clear loop").clicked() {
+        if tool_button(ui, "Clear loop", "Play the whole clip again") {
             player.clear_loop();
         }
     } else {
