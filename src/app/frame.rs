@@ -15,19 +15,14 @@ impl Explorer {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (space, enter, escape, left, right, open) = ctx.input(|i| {
+        let (enter, escape, open) = ctx.input(|i| {
             (
-                i.key_pressed(egui::Key::Space),
                 i.key_pressed(egui::Key::Enter),
                 i.key_pressed(egui::Key::Escape),
-                i.key_pressed(egui::Key::ArrowLeft),
-                i.key_pressed(egui::Key::ArrowRight),
                 i.modifiers.command && i.key_pressed(egui::Key::O),
             )
         });
-        if space {
-            self.player.playing = !self.player.playing;
-        }
+        self.viewer_keys(ctx);
         if enter {
             if self.search.query.is_none() {
                 self.set_query_from_selection();
@@ -37,12 +32,6 @@ impl Explorer {
         }
         if escape {
             self.cancel_query();
-        }
-        if left {
-            self.player.frame = self.player.frame.saturating_sub(1);
-        }
-        if right {
-            self.player.frame += 1;
         }
         if open {
             self.dialog = Some(DialogRequest::OpenFolder);
@@ -63,12 +52,6 @@ impl Explorer {
             1 => self.open(Source::Path(dropped.remove(0))),
             _ => self.open(Source::Folders(dropped)),
         }
-    }
-
-    fn frame_length(&self) -> Option<(usize, f64)> {
-        let library = self.library.as_ref()?;
-        let info = library.clips.info(self.selected?)?;
-        Some((info.frames, info.frame_time_secs))
     }
 
     /// Draws the whole explorer into `ui` and does the frame's work.
@@ -122,13 +105,7 @@ impl Explorer {
         self.keyboard(&ctx);
         self.dropped_files(&ctx);
         let now = ctx.input(|i| i.time);
-        let dt = ctx.input(|i| f64::from(i.stable_dt).min(0.1));
-        if let Some((frames, frame_time)) = self.frame_length() {
-            self.player.advance(dt, frames, frame_time);
-            if self.player.playing {
-                ctx.request_repaint();
-            }
-        }
+        self.play(&ctx);
         self.top_bar(ui);
         // Side panels at most a fifth and a third of the window, so the centre keeps nearly
         // half of a small one (800 x 600: 160 + 272 of 800 points), also after a shrink.
