@@ -7,13 +7,13 @@
 //! The numbers and the plots' points come from a [`Comparison`] computed on a background job
 //! once per (query, match, parameters); this panel only paints it.
 
+use super::compare_plots::{ComparePlots, PathContext, QueryTime};
 use super::comparison::{CompareJob, Comparison, ComparisonKey, CurveView, aligned_frame};
 use super::motion_panel::{self, Player};
 use super::skeleton_view::{self, Camera, curve_color};
 use super::{Loaded, Results};
 use crate::library::Clip;
-use egui::{Color32, Ui, Vec2};
-use egui_plot::{FilledArea, Legend, Line, Plot, PlotPoints};
+use egui::{Ui, Vec2};
 use std::sync::Arc;
 
 /// What the comparison view draws from.
@@ -36,6 +36,7 @@ pub struct ComparePanel {
     shown: Option<Arc<Comparison>>,
     /// A comparison whose job could not start, with why.
     failed: Option<(ComparisonKey, String)>,
+    plots: ComparePlots,
 }
 
 impl ComparePanel {
@@ -47,6 +48,11 @@ impl ComparePanel {
     /// The comparison on screen, if it is computed.
     pub fn comparison(&self) -> Option<&Comparison> {
         self.shown.as_deref()
+    }
+
+    /// The curve and warping-path plots (their views).
+    pub fn plots(&self) -> &ComparePlots {
+        &self.plots
     }
 
     /// The outlier area S(V̄, Û, L̂) of the curve shown (LB_Keogh_Lowe, paper form).
@@ -141,25 +147,40 @@ impl ComparePanel {
             .curve
             .unwrap_or(comparison.largest)
             .min(comparison.curves.len().saturating_sub(1));
-        ui.horizontal(|ui| {
-            ui.strong(format!(
-                "Query {} against {}",
-                query_clip.file_name(),
-                match_clip.file_name()
-            ));
-        });
+        // Wrapped, so a long pair of names does not widen the plots below past the view.
+        let title = format!(
+            "Query {} against {}",
+            query_clip.file_name(),
+            match_clip.file_name()
+        );
+        ui.add(egui::Label::new(egui::RichText::new(title).strong()).wrap());
         if let Some(clicked) = numbers_grid(ui, &comparison, k) {
             self.curve = Some(clicked);
         }
         let Some(curve) = comparison.curves.get(k) else {
             return;
         };
-        curve_plot(ui, &comparison.names[k], curve);
+        let time = QueryTime {
+            frames: key.query.frames,
+            frame_time: query_clip.motion.frame_time_secs,
+            length: key.params.length,
+            playing: cx.player.frame,
+        };
+        self.plots
+            .curve_plot(ui, &comparison.names[k], curve, &time);
         let clips = Clips {
             query: &query_clip,
             candidate: &match_clip,
         };
-        playback(ui, curve, clips, &key, cx.player, cx.camera);
+        playback(
+            ui,
+            curve,
+            clips,
+            &key,
+            cx.player,
+            cx.camera,
+            &mut self.plots,
+        );
     }
 }
 
@@ -212,72 +233,6 @@ fn numbers_grid(ui: &mut Ui, comparison: &Comparison, k: usize) -> Option<usize>
     clicked
 }
 
-/// The chosen curve: envelope, outlier area, simplified envelopes and curves.
-fn curve_plot(ui: &mut Ui, name: &str, curve: &CurveView) {
-    let n = &curve.numbers;
-    let (p, r) = (&curve.plot, &curve.regions);
-    let q = &n.query;
-    ui.label(format!(
-        "{name}: outlier area S(V', U', L') = {:.1} (LB_Keogh_Lowe, paper), exact form {:.1}, LB_Keogh {:.1}, cDTW {:.1}",
-        n.lb_keogh_lowe_paper, n.lb_keogh_lowe, n.lb_keogh, n.cdtw
-    ));
-    let (lo, hi) = p.range;
-    let room = (hi - lo).max(1.0);
-    let outlier = Color32::from_rgba_unmultiplied(230, 60, 40, 120);
-    let blue = Color32::from_rgb(30, 80, 180);
-    Plot::new("comparison plot")
-        .legend(Legend::default())
-        .height(300.0)
-        .include_y(hi + 0.45 * room)
-        .include_y(lo - 0.05 * room)
-        .x_axis_label("sample at working length")
-        .y_axis_label("°")
-        .show(ui, |plot| {
-            plot.add(
-                FilledArea::new(
-                    "query envelope U/L",
-                    &p.xs,
-                    &q.envelope.lower,
-                    &q.envelope.upper,
-                )
-                .fill_color(Color32::from_rgba_unmultiplied(70, 130, 220, 50)),
-            );
-            plot.add(
-                FilledArea::new("outlier area", &r.xs, &r.above_from, &r.above_to)
-                    .fill_color(outlier),
-            );
-            plot.add(
-                FilledArea::new("outlier area", &r.xs, &r.below_from, &r.below_to)
-                    .fill_color(outlier),
-            );
-            for points in [&p.upper_simplified, &p.lower_simplified] {
-                plot.add(
-                    Line::new("simplified envelope U'/L'", PlotPoints::Borrowed(points))
-                        .color(blue)
-                        .style(egui_plot::LineStyle::dashed_dense()),
-                );
-            }
-            plot.add(
-                Line::new("query", PlotPoints::Borrowed(&p.query))
-                    .color(blue)
-                    .width(2.0),
-            );
-            plot.add(
-                Line::new("candidate", PlotPoints::Borrowed(&p.candidate))
-                    .color(Color32::from_rgb(200, 120, 0))
-                    .width(1.5),
-            );
-            plot.add(
-                Line::new(
-                    "simplified candidate V'",
-                    PlotPoints::Borrowed(&p.candidate_simplified),
-                )
-                .color(Color32::from_rgb(160, 40, 20))
-                .width(2.0),
-            );
-        });
-}
-
 /// The query's and the match's clips.
 struct Clips<'a> {
     query: &'a Clip,
@@ -292,6 +247,7 @@ fn playback(
     key: &ComparisonKey,
     player: &mut Player,
     camera: &mut Camera,
+    plots: &mut ComparePlots,
 ) {
     let m = key.params.length;
     motion_panel::transport(ui, player, clips.query.motion.frame_count());
@@ -309,7 +265,13 @@ fn playback(
     ui.horizontal(|ui| {
         ui.vertical(|ui| {
             ui.set_width((ui.available_width() - 2.0 * side - 24.0).max(240.0));
-            alignment_plot(ui, curve);
+            let path = PathContext {
+                key,
+                query: clips.query,
+                candidate: clips.candidate,
+                playing: (a + local, other),
+            };
+            plots.alignment_plot(ui, curve, &path);
         });
         ui.vertical(|ui| {
             ui.label(format!("query, frame {}", a + local));
@@ -320,39 +282,4 @@ fn playback(
             skeleton_view::show(ui, clips.candidate, other, camera, Vec2::splat(side));
         });
     });
-}
-
-fn alignment_plot(ui: &mut Ui, curve: &CurveView) {
-    let (p, path) = (&curve.plot, &curve.path);
-    let shift = p.shift;
-    ui.label(format!(
-        "Warping path: {} cells, cDTW {:.1}",
-        path.cells.len(),
-        path.distance
-    ))
-    .on_hover_text(format!(
-        "Lines join the samples the path aligns; the candidate is drawn {shift:.0}° lower"
-    ));
-    Plot::new("alignment plot")
-        .height(190.0)
-        .show_axes([true, false])
-        .show(ui, |plot| {
-            for &line in &p.alignment {
-                plot.add(
-                    Line::new("alignment", PlotPoints::from(line.to_vec()))
-                        .color(Color32::from_gray(150))
-                        .width(0.8),
-                );
-            }
-            plot.add(
-                Line::new("query", PlotPoints::Borrowed(&p.query))
-                    .color(Color32::from_rgb(30, 80, 180))
-                    .width(2.0),
-            );
-            plot.add(
-                Line::new("candidate", PlotPoints::Borrowed(&p.candidate_shifted))
-                    .color(Color32::from_rgb(200, 120, 0))
-                    .width(2.0),
-            );
-        });
 }

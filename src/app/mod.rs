@@ -11,7 +11,9 @@
 
 pub mod clips;
 pub mod compare_panel;
+pub mod compare_plots;
 pub mod comparison;
+pub mod curves_plot;
 pub mod dialogs;
 pub mod export;
 mod frame;
@@ -22,6 +24,7 @@ pub mod matches_panel;
 pub mod motion_panel;
 pub mod params_panel;
 pub mod performance;
+pub mod plot_style;
 pub mod query;
 pub mod script;
 mod shell;
@@ -174,6 +177,16 @@ impl Explorer {
     /// The frames selected on the curves plot (end exclusive).
     pub fn selection(&self) -> Option<(usize, usize)> {
         self.motion_panel.selection()
+    }
+
+    /// The curves plot's transform as last drawn (visible bounds, x in frames; its rectangle).
+    pub fn curves_plot_transform(&self) -> Option<&egui_plot::PlotTransform> {
+        self.motion_panel.plot_transform()
+    }
+
+    /// The comparison's curve and warping-path plots as last drawn.
+    pub fn comparison_plots(&self) -> &compare_plots::ComparePlots {
+        self.compare_panel.plots()
     }
 
     /// The status line.

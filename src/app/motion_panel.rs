@@ -4,12 +4,12 @@
 //! and a frame range selected by dragging on the plot, to use as the query.
 
 use super::Loaded;
+use super::curves_plot::{CurvesInput, CurvesPlot};
 use super::skeleton_view::{self, Camera, curve_color};
 use crate::curve::BoneAngleCurves;
 use crate::search::IndexParams;
 use crate::search::index::CurveFeatures;
-use egui::{Color32, Ui, Vec2};
-use egui_plot::{FilledArea, Line, Plot, PlotPoints, Span, VLine};
+use egui::{Ui, Vec2};
 use std::sync::Arc;
 
 /// Playback state of the selected motion.
@@ -153,8 +153,7 @@ pub struct MotionPanel {
     visible: Vec<bool>,
     show_envelope: bool,
     focus: usize,
-    selection: Option<(usize, usize)>,
-    drag_anchor: Option<usize>,
+    plot: CurvesPlot,
     envelope: Option<Envelope>,
 }
 
@@ -164,8 +163,7 @@ impl Default for MotionPanel {
             visible: Vec::new(),
             show_envelope: true,
             focus: 0,
-            selection: None,
-            drag_anchor: None,
+            plot: CurvesPlot::default(),
             envelope: None,
         }
     }
@@ -174,7 +172,7 @@ impl Default for MotionPanel {
 impl MotionPanel {
     /// A newly selected motion: no frames selected, the envelope on curve `focus` (if given).
     pub fn new_motion(&mut self, focus: Option<usize>) {
-        self.selection = None;
+        self.plot.clear_selection();
         if let Some(focus) = focus {
             self.focus = focus;
         }
@@ -182,7 +180,12 @@ impl MotionPanel {
 
     /// The frames selected on the plot (end exclusive).
     pub fn selection(&self) -> Option<(usize, usize)> {
-        self.selection
+        self.plot.selection()
+    }
+
+    /// The curve plot's transform as last drawn (visible bounds, x in frames, and rectangle).
+    pub fn plot_transform(&self) -> Option<&egui_plot::PlotTransform> {
+        self.plot.transform()
     }
 
     /// Whether curve `k` is drawn.
@@ -233,7 +236,19 @@ impl MotionPanel {
         });
         transport(ui, cx.player, frames);
         let envelope = self.envelope(&all_curves, index, cx.params);
-        self.curves_plot(ui, cx.player, curves, envelope);
+        let input = CurvesInput {
+            curves,
+            visible: &self.visible,
+            focus: self.focus.min(curves.curve_count().saturating_sub(1)),
+            envelope: self
+                .envelope
+                .as_ref()
+                .filter(|_| envelope)
+                .map(|e| &e.features),
+            frame_time: clip.motion.frame_time_secs,
+            motion: index,
+        };
+        self.plot.show(ui, input, cx.player);
         action
     }
 
@@ -264,11 +279,11 @@ impl MotionPanel {
                     ui.selectable_value(&mut self.focus, k, name);
                 }
             });
-        match self.selection {
+        match self.plot.selection() {
             Some((a, b)) => {
                 ui.label(format!("selected frames {a}..{b}"));
                 if ui.button("Clear selection").clicked() {
-                    self.selection = None;
+                    self.plot.clear_selection();
                 }
             }
             None => {
@@ -301,148 +316,5 @@ impl MotionPanel {
             self.envelope = Some(Envelope::new(key, clip_curves.curve(curve)));
         }
         true
-    }
-
-    fn curves_plot(
-        &mut self,
-        ui: &mut Ui,
-        player: &mut Player,
-        curves: &BoneAngleCurves,
-        show_envelope: bool,
-    ) {
-        let n = curves.len();
-        let focus = self.focus.min(curves.curve_count().saturating_sub(1));
-        let features = self
-            .envelope
-            .as_ref()
-            .filter(|_| show_envelope)
-            .map(|e| &e.features);
-        let cursor = player.frame as f64;
-        let selection = self.selection;
-        let visible = &self.visible;
-        let response = Plot::new("curves plot")
-            .allow_drag(false)
-            .allow_boxed_zoom(false)
-            .allow_scroll(false)
-            .allow_zoom(false)
-            .include_y(0.0)
-            .include_y(180.0)
-            .x_axis_label("frame")
-            .y_axis_label("angle to the trunk, °")
-            .show(ui, |plot| {
-                if let Some(f) = features {
-                    envelope_items(plot, f, focus, n);
-                }
-                for k in 0..curves.curve_count() {
-                    if !visible.get(k).copied().unwrap_or(true) {
-                        continue;
-                    }
-                    let points: PlotPoints = curves
-                        .curve(k)
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &v)| [i as f64, v])
-                        .collect();
-                    plot.add(
-                        Line::new(curves.names()[k].clone(), points)
-                            .color(curve_color(k))
-                            .width(if k == focus { 2.5 } else { 1.5 }),
-                    );
-                }
-                if let Some((a, b)) = selection {
-                    plot.add(
-                        Span::new("query frames", a as f64..=b.saturating_sub(1) as f64)
-                            .fill(Color32::from_rgba_unmultiplied(255, 200, 0, 40)),
-                    );
-                }
-                plot.add(VLine::new("time", cursor).color(Color32::from_rgb(200, 30, 30)));
-                plot.pointer_coordinate()
-            });
-        // Named for assistive technology (and for tests, which find it by this label).
-        response
-            .response
-            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "curves plot"));
-        self.drag_frames(&response.response, response.inner, player, n);
-    }
-
-    /// A click moves the time cursor; a drag selects frames.
-    fn drag_frames(
-        &mut self,
-        r: &egui::Response,
-        pointer: Option<egui_plot::PlotPoint>,
-        player: &mut Player,
-        n: usize,
-    ) {
-        let frame_at = |x: f64| x.round().clamp(0.0, n.saturating_sub(1) as f64) as usize;
-        if let Some(p) = pointer {
-            if r.clicked() {
-                player.frame = frame_at(p.x);
-            }
-            if r.drag_started() {
-                self.drag_anchor = Some(frame_at(p.x));
-            }
-            if r.dragged()
-                && let Some(anchor) = self.drag_anchor
-            {
-                let here = frame_at(p.x);
-                let (a, b) = (anchor.min(here), anchor.max(here) + 1);
-                self.selection = (b - a >= 2).then_some((a, b));
-                player.frame = here;
-            }
-        }
-        if r.drag_stopped() {
-            self.drag_anchor = None;
-        }
-    }
-}
-
-/// The focus curve's envelope band and simplified curve, on the frame axis of `n` frames.
-fn envelope_items(plot: &mut egui_plot::PlotUi<'_>, f: &CurveFeatures, focus: usize, n: usize) {
-    let m = f.values.len();
-    let to_frame = |i: usize| -> f64 {
-        if m <= 1 {
-            0.0
-        } else {
-            i as f64 * (n.saturating_sub(1)) as f64 / (m - 1) as f64
-        }
-    };
-    let xs: Vec<f64> = (0..m).map(to_frame).collect();
-    let color = curve_color(focus);
-    plot.add(
-        FilledArea::new("envelope U/L", &xs, &f.envelope.lower, &f.envelope.upper)
-            .fill_color(color.gamma_multiply(0.18)),
-    );
-    let simplified: PlotPoints = f
-        .lowe
-        .curve
-        .t
-        .iter()
-        .zip(&f.lowe.curve.p)
-        .map(|(&t, &p)| [to_frame(t as usize), p])
-        .collect();
-    plot.add(
-        Line::new("simplified curve", simplified)
-            .color(Color32::from_gray(90))
-            .style(egui_plot::LineStyle::dashed_loose())
-            .width(1.5),
-    );
-    // The envelope's own simplifications U'/L' (SPEC §6, the modified Lowe), which the bound
-    // LB_Keogh_Lowe compares candidates with.
-    for (name, side) in [
-        ("simplified envelope U'", &f.lowe.upper),
-        ("simplified envelope L'", &f.lowe.lower),
-    ] {
-        let points: PlotPoints = side
-            .t
-            .iter()
-            .zip(&side.p)
-            .map(|(&t, &p)| [t * to_frame(1), p])
-            .collect();
-        plot.add(
-            Line::new(name, points)
-                .color(color.gamma_multiply(0.8))
-                .style(egui_plot::LineStyle::dashed_dense())
-                .width(1.2),
-        );
     }
 }
