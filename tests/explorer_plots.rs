@@ -187,6 +187,25 @@ fn a_quick_drag_selects_from_the_press_to_the_release() {
                 .expect("the drag selected frames"),
         );
     }
+    // Quickest: press, move and release all in one frame (a busy machine batches them).
+    harness
+        .get_by_role_and_label(Role::Button, "Clear selection")
+        .click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().selection(), None);
+    harness.hover_at(at(30.0));
+    harness.step();
+    harness.drag_at(at(30.0));
+    harness.hover_at(at(60.0));
+    harness.drop_at(at(90.0));
+    harness.step();
+    settle(&mut harness);
+    selected.push(
+        harness
+            .state()
+            .selection()
+            .expect("the one-frame drag selected frames"),
+    );
     for &(a, b) in &selected {
         // End exclusive: frames 30 to 90, both included.
         assert!(
@@ -234,9 +253,12 @@ fn the_wheel_zooms_the_curve_plot_and_reset_or_a_double_click_restores_it() {
     button(&mut harness, centre + egui::vec2(60.0, 0.0), right, false);
     harness.run_steps(3);
     let panned = x_range(&curves_transform(&harness));
+    // The view follows the pointer: 60 points of drag, 60 points' worth of frames earlier.
+    let moved = w1.0 - panned.0;
+    let expected = 60.0 * zoomed.dvalue_dpos()[0];
     assert!(
-        panned.0 < w1.0 - 1.0,
-        "dragging right shows earlier frames: {w1:?} -> {panned:?}"
+        (moved - expected).abs() < 0.05 * expected,
+        "dragging right by 60 points shows earlier frames: {w1:?} -> {panned:?}, {expected:.1} frames expected"
     );
     assert!(
         harness.state().selection().is_none(),

@@ -39,7 +39,8 @@ pub struct CurvesInput<'a> {
 #[derive(Default)]
 pub struct CurvesPlot {
     selection: Option<(usize, usize)>,
-    drag_anchor: Option<usize>,
+    /// Where a primary press on the plot began, until its release.
+    press: Option<Pos2>,
     view: PlotView,
     hidden: BTreeSet<&'static str>,
 }
@@ -52,7 +53,7 @@ impl CurvesPlot {
 
     pub fn clear_selection(&mut self) {
         self.selection = None;
-        self.drag_anchor = None;
+        self.press = None;
     }
 
     /// The plot's transform as last drawn: its visible bounds (x in frames) and rectangle.
@@ -148,7 +149,9 @@ impl CurvesPlot {
     }
 
     /// A click moves the time cursor; a drag with the primary button selects the frames from
-    /// where it was pressed to where the pointer is (also on the release frame).
+    /// where it was pressed to where the pointer is. Read from the frame's pointer events, not
+    /// from egui's drag state: under load one frame can hold the press, the moves and the
+    /// release, and a drag that never "started" must still select what it covered.
     fn drag_frames(
         &mut self,
         ui: &Ui,
@@ -161,29 +164,62 @@ impl CurvesPlot {
             let x = transform.value_from_position(pos).x;
             x.round().clamp(0.0, n.saturating_sub(1) as f64) as usize
         };
-        let (origin, latest) = ui.input(|i| (i.pointer.press_origin(), i.pointer.latest_pos()));
+        let on_plot = |pos: Pos2| {
+            transform.frame().contains(pos) && ui.ctx().layer_id_at(pos) == Some(r.layer_id)
+        };
+        let presses: Vec<(Pos2, bool)> = ui.input(|i| {
+            i.events
+                .iter()
+                .filter_map(|e| match e {
+                    egui::Event::PointerButton {
+                        pos,
+                        button: PointerButton::Primary,
+                        pressed,
+                        ..
+                    } => Some((*pos, *pressed)),
+                    _ => None,
+                })
+                .collect()
+        });
+        for (pos, pressed) in presses {
+            if pressed {
+                self.press = on_plot(pos).then_some(pos);
+            } else if let Some(from) = self.press.take() {
+                self.select(from, pos, &frame_at, player);
+            }
+        }
+        let (down, latest) = ui.input(|i| (i.pointer.primary_down(), i.pointer.latest_pos()));
+        if let (true, Some(from), Some(to)) = (down, self.press, latest) {
+            self.select(from, to, &frame_at, player);
+        }
         if r.clicked()
             && let Some(p) = r.interact_pointer_pos()
         {
             player.frame = frame_at(p);
         }
-        let primary = PointerButton::Primary;
-        if r.drag_started_by(primary) {
-            self.drag_anchor = origin.or(r.interact_pointer_pos()).map(frame_at);
+    }
+
+    /// The frames from a press at `from` to the pointer at `to` (nothing while it is still
+    /// within a click's distance).
+    fn select(
+        &mut self,
+        from: Pos2,
+        to: Pos2,
+        frame_at: &impl Fn(Pos2) -> usize,
+        player: &mut Player,
+    ) {
+        if (to.x - from.x).abs() < CLICK_DISTANCE {
+            return;
         }
-        if (r.dragged_by(primary) || r.drag_stopped_by(primary))
-            && let (Some(anchor), Some(p)) = (self.drag_anchor, latest.or(r.interact_pointer_pos()))
-        {
-            let here = frame_at(p);
-            let (a, b) = (anchor.min(here), anchor.max(here) + 1);
-            self.selection = (b - a >= 2).then_some((a, b));
-            player.frame = here;
-        }
-        if r.drag_stopped_by(primary) {
-            self.drag_anchor = None;
-        }
+        let (anchor, here) = (frame_at(from), frame_at(to));
+        let (a, b) = (anchor.min(here), anchor.max(here) + 1);
+        self.selection = (b - a >= 2).then_some((a, b));
+        player.frame = here;
     }
 }
+
+/// How far (points) the pointer moves before a press selects frames rather than clicks.
+const CLICK_DISTANCE: f32 = 4.0;
 
 fn area(role: Role, name: &'static str) -> LegendEntry {
     LegendEntry {

@@ -388,6 +388,8 @@ pub struct PlotView {
     reset: bool,
     content: Option<u64>,
     transform: Option<PlotTransform>,
+    /// A pan in progress: where it was pressed and the bounds then.
+    pan_from: Option<(egui::Pos2, egui_plot::PlotBounds)>,
 }
 
 impl PlotView {
@@ -434,10 +436,8 @@ impl PlotView {
             plot.set_auto_bounds(true);
             return;
         }
+        self.pan(plot, pan);
         let response = plot.response().clone();
-        if pan.iter().any(|&b| response.dragged_by(b)) {
-            plot.translate_bounds(-plot.pointer_coordinate_drag_delta());
-        }
         if !response.contains_pointer() {
             return;
         }
@@ -455,6 +455,45 @@ impl PlotView {
         if scroll.x != 0.0 {
             let per_point = plot.transform().dvalue_dpos()[0];
             plot.translate_bounds(Vec2::new((-f64::from(scroll.x) * per_point) as f32, 0.0));
+        }
+    }
+
+    /// A drag with a pan button moves the bounds with the pointer, from where it was pressed
+    /// (so no movement is lost, however the frames fall).
+    fn pan(&mut self, plot: &mut PlotUi<'_>, pan: &[PointerButton]) {
+        let response = plot.response();
+        let (origin, latest, down, released) = plot.ctx().input(|i| {
+            let down = pan.iter().any(|&b| i.pointer.button_down(b));
+            let released = pan.iter().any(|&b| i.pointer.button_released(b));
+            (
+                i.pointer.press_origin(),
+                i.pointer.latest_pos(),
+                down,
+                released,
+            )
+        });
+        let on_plot =
+            response.is_pointer_button_down_on() || pan.iter().any(|&b| response.dragged_by(b));
+        // The release's frame may carry the last moves too.
+        let ending = released && !down && self.pan_from.is_some();
+        let origin = origin.or(self.pan_from.map(|(o, _)| o));
+        let (true, Some(origin), Some(latest)) = ((down && on_plot) || ending, origin, latest)
+        else {
+            self.pan_from = None;
+            return;
+        };
+        if self.pan_from.is_none() && (latest - origin).length() < 3.0 {
+            return;
+        }
+        let bounds = *plot.transform().bounds();
+        let (origin, start) = *self.pan_from.get_or_insert((origin, bounds));
+        let per_point = plot.transform().dvalue_dpos();
+        let dx = f64::from(latest.x - origin.x) * per_point[0];
+        let dy = f64::from(latest.y - origin.y) * per_point[1];
+        plot.set_plot_bounds_x(start.min()[0] - dx..=start.max()[0] - dx);
+        plot.set_plot_bounds_y(start.min()[1] - dy..=start.max()[1] - dy);
+        if ending {
+            self.pan_from = None;
         }
     }
 
