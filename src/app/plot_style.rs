@@ -277,7 +277,7 @@ pub fn is_heading(name: &str) -> bool {
 /// The bone angles' axis title.
 pub const BONE_TITLE: &str = "bone angle to the trunk, °";
 /// The axis title of several heading curves together.
-pub const HEADING_TITLE: &str = "heading curves, ° (90 = straight, see hover)";
+pub const HEADING_TITLE: &str = "heading curves, ° (each one's meaning in the hover)";
 
 /// The value axis title of one curve.
 pub fn value_title(name: &str) -> &'static str {
@@ -335,7 +335,8 @@ pub fn legend(ui: &mut Ui, entries: &[LegendEntry], hidden: &mut BTreeSet<&'stat
     }
 }
 
-/// A short weak hint in a wrapping row, on a row of its own when it does not fit.
+/// A short weak hint in a wrapping row: on a row of its own when it does not fit, except in
+/// a small window, where it is left out (the "Reset view" tooltip still has it).
 pub fn hint(ui: &mut Ui, hint: &str) {
     let galley = egui::WidgetText::from(egui::RichText::new(hint).small().weak()).into_galley(
         ui,
@@ -344,6 +345,9 @@ pub fn hint(ui: &mut Ui, hint: &str) {
         egui::TextStyle::Small,
     );
     if ui.available_width() < galley.size().x {
+        if ui.ctx().content_rect().height() < 800.0 {
+            return;
+        }
         ui.end_row();
     }
     ui.add(egui::Label::new(galley));
