@@ -390,6 +390,23 @@ fn the_comparison_plots_zoom_and_reset_and_the_snapshot_shows_them() {
             .unwrap(),
     );
     assert_close(reset, full, "Reset view on the comparison plot");
+    // The warping path zooms (both axes are frames) and resets with its own button.
+    let path_full = x_range(&path);
+    let inside = path.frame().left_top() + egui::vec2(path.frame().width() * 0.6, 30.0);
+    wheel(&mut harness, inside, 5.0);
+    let path_zoomed = x_range(harness.state().comparison_plots().path_transform().unwrap());
+    assert!(
+        path_zoomed.1 - path_zoomed.0 < 0.8 * (path_full.1 - path_full.0),
+        "{path_full:?} -> {path_zoomed:?}"
+    );
+    harness
+        .get_all_by_role_and_label(Role::Button, "Reset view")
+        .nth(1)
+        .unwrap()
+        .click();
+    harness.run_steps(3);
+    let path_reset = x_range(harness.state().comparison_plots().path_transform().unwrap());
+    assert_close(path_reset, path_full, "Reset view on the warping path");
 }
 
 #[test]

@@ -344,7 +344,7 @@ pub fn hint(ui: &mut Ui, hint: &str) {
         f32::INFINITY,
         egui::TextStyle::Small,
     );
-    if ui.available_width() < galley.size().x {
+    if ui.available_size_before_wrap().x < galley.size().x + ui.spacing().item_spacing.x {
         if ui.ctx().content_rect().height() < 800.0 {
             return;
         }
