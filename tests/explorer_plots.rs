@@ -1,8 +1,8 @@
 //! The explorer's plots, driven headless with egui_kittest: a quick drag on the curve plot
-//! selects every frame it covers, zoom (the wheel) and its reset (the button, a double-click)
-//! on the curve and comparison plots, picking exact frames on a long take after zooming in,
-//! the palette's roles, and a snapshot of the comparison. Create or refresh the snapshot with
-//! UPDATE_SNAPSHOTS=1.
+//! selects every frame it covers, zoom (the wheel), pan (the right button) and the reset (the
+//! button, a double-click) on the curve, comparison and warping-path plots, picking exact
+//! frames on a long take after zooming in, the palette's roles, a legend entry hiding its
+//! items, and a snapshot of the comparison. Create or refresh it with UPDATE_SNAPSHOTS=1.
 
 #![cfg(feature = "gui")]
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
@@ -362,6 +362,15 @@ fn the_comparison_plots_zoom_and_reset_and_the_snapshot_shows_them() {
     assert!(path.bounds().max()[1] >= frames(first) as f64 - 1.0);
     mask_timings(&mut harness);
     harness.snapshot("explorer_plots_comparison");
+    // A click on a legend entry hides its items, another shows them again.
+    for hidden in [true, false] {
+        harness
+            .get_by_role_and_label(Role::Button, "outlier area")
+            .click();
+        harness.run_steps(2);
+        let plots = harness.state().comparison_plots();
+        assert_eq!(plots.curve_item_hidden("outlier area"), hidden);
+    }
     let full = x_range(&curve);
     wheel(&mut harness, curve.frame().center(), 5.0);
     let zoomed = x_range(

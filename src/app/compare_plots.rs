@@ -74,6 +74,11 @@ impl ComparePlots {
         self.curve_view.transform()
     }
 
+    /// Whether the curve plot's legend hides the items named `name`.
+    pub fn curve_item_hidden(&self, name: &str) -> bool {
+        self.curve_hidden.contains(name)
+    }
+
     /// The warping-path plot's transform as last drawn (x query frame, y match frame).
     pub fn path_transform(&self) -> Option<&PlotTransform> {
         self.path_view.transform()
