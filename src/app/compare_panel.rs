@@ -1,8 +1,9 @@
 //! The comparison of the query with one match, curve by curve: the query's envelope U/L as a
 //! band (SPEC §4), its simplified envelopes Û/L̂ (SPEC §6.2), the candidate and its simplified
 //! curve V̄ (SPEC §6.1), the outlier area S(V̄, Û, L̂) shaded — LB_Keogh_Lowe (SPEC §7) — with
-//! its value beside LB_Keogh and cDTW; the warping path as alignment lines (SPEC §3); and both
-//! skeletons played side by side, the match's frame following the query's through the path.
+//! its value beside LB_Keogh and cDTW; the warping path, match frame against query frame
+//! (SPEC §3); and both skeletons played side by side, the match's frame following the query's
+//! through the path. The two plots are drawn by `compare_plots.rs`.
 //!
 //! The numbers and the plots' points come from a [`Comparison`] computed on a background job
 //! once per (query, match, parameters); this panel only paints it.

@@ -269,8 +269,8 @@ impl MotionPanel {
         ui.checkbox(&mut self.show_envelope, "envelope and simplifications")
             .on_hover_text(
                 "The band U/L of radius r around one curve at the working length, \
-                 its Lowe simplification (grey, dashed) and the envelope's simplified \
-                 U'/L' (dashed, the curve's colour)",
+                 its Lowe simplification and the envelope's simplified U'/L' (both \
+                 dashed; their colours in the legend above the plot)",
             );
         egui::ComboBox::from_label("of curve")
             .selected_text(names.get(self.focus).map_or("", String::as_str))
