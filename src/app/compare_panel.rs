@@ -9,12 +9,12 @@
 
 use super::compare_numbers::numbers_grid;
 use super::compare_playback::{self, Clips};
-use super::comparison::{CompareJob, Comparison, ComparisonKey, CurveView};
+use super::compare_plots::{ComparePlots, PathContext, QueryTime};
+use super::comparison::{CompareJob, Comparison, ComparisonKey, aligned_frame};
 use super::motion_panel::Player;
 use super::skeleton_view::Camera;
 use super::{Loaded, Results};
-use egui::{Color32, Ui};
-use egui_plot::{FilledArea, Legend, Line, Plot, PlotPoints};
+use egui::Ui;
 use std::sync::Arc;
 
 /// What the comparison view draws from.
@@ -31,6 +31,7 @@ pub struct CompareContext<'a> {
 /// The comparison view: its chosen curve and the comparison, computed or being computed.
 #[derive(Default)]
 pub struct ComparePanel {
+    plots: ComparePlots,
     /// The curve shown (None: the one with the largest outlier area, once computed).
     curve: Option<usize>,
     job: Option<CompareJob>,
@@ -40,6 +41,11 @@ pub struct ComparePanel {
 }
 
 impl ComparePanel {
+    /// The curve and warping-path plots (their views).
+    pub fn plots(&self) -> &ComparePlots {
+        &self.plots
+    }
+
     /// A new match: show its most telling curve first.
     pub fn pick_curve_automatically(&mut self) {
         self.curve = None;
@@ -142,126 +148,49 @@ impl ComparePanel {
             .curve
             .unwrap_or(comparison.largest)
             .min(comparison.curves.len().saturating_sub(1));
-        ui.horizontal(|ui| {
-            ui.strong(format!(
-                "Query {} against {}",
-                query_clip.file_name(),
-                match_clip.file_name()
-            ));
-        });
+        // Wrapped, so a long pair of names does not widen the plots below past the view.
+        let title = format!(
+            "Query {} against {}",
+            query_clip.file_name(),
+            match_clip.file_name()
+        );
+        ui.add(egui::Label::new(egui::RichText::new(title).strong()).wrap());
         if let Some(clicked) = numbers_grid(ui, &comparison, k, cx.results) {
             self.curve = Some(clicked);
         }
         let Some(curve) = comparison.curves.get(k) else {
             return;
         };
-        curve_plot(ui, &comparison.names[k], curve);
+        let time = QueryTime {
+            frames: key.query.frames,
+            frame_time: query_clip.motion.frame_time_secs,
+            length: key.params.length,
+            playing: cx.player.frame,
+        };
+        self.plots
+            .curve_plot(ui, &comparison.names[k], curve, &time);
         let clips = Clips {
             query: &query_clip,
             candidate: &match_clip,
         };
         compare_playback::show(ui, curve, clips, &key, cx.player, cx.camera);
-        alignment_plot(ui, curve);
+        // The warping path, with a marker at the cell the skeletons show.
+        let (a, b) = key.query.frames;
+        let span = b.saturating_sub(a).max(1);
+        let local = cx.player.frame.clamp(a, a + span - 1) - a;
+        let other = aligned_frame(
+            &curve.path,
+            local,
+            span,
+            match_clip.motion.frame_count(),
+            key.params.length,
+        );
+        let path = PathContext {
+            key: &key,
+            query: &query_clip,
+            candidate: &match_clip,
+            playing: (a + local, other),
+        };
+        self.plots.alignment_plot(ui, curve, &path);
     }
-}
-
-/// The chosen curve: envelope, outlier area, simplified envelopes and curves.
-fn curve_plot(ui: &mut Ui, name: &str, curve: &CurveView) {
-    let n = &curve.numbers;
-    let (p, r) = (&curve.plot, &curve.regions);
-    let q = &n.query;
-    ui.label(format!(
-        "{name}: outlier area S(V', U', L') = {:.1} (LB_Keogh_Lowe, paper), exact form {:.1}, LB_Keogh {:.1}, cDTW {:.1}",
-        n.lb_keogh_lowe_paper, n.lb_keogh_lowe, n.lb_keogh, n.cdtw
-    ));
-    let (lo, hi) = p.range;
-    let room = (hi - lo).max(1.0);
-    let outlier = Color32::from_rgba_unmultiplied(230, 60, 40, 120);
-    let blue = Color32::from_rgb(30, 80, 180);
-    Plot::new("comparison plot")
-        .legend(Legend::default())
-        .height(300.0)
-        .include_y(hi + 0.45 * room)
-        .include_y(lo - 0.05 * room)
-        .x_axis_label("sample at working length")
-        .y_axis_label("°")
-        .show(ui, |plot| {
-            plot.add(
-                FilledArea::new(
-                    "query envelope U/L",
-                    &p.xs,
-                    &q.envelope.lower,
-                    &q.envelope.upper,
-                )
-                .fill_color(Color32::from_rgba_unmultiplied(70, 130, 220, 50)),
-            );
-            plot.add(
-                FilledArea::new("outlier area", &r.xs, &r.above_from, &r.above_to)
-                    .fill_color(outlier),
-            );
-            plot.add(
-                FilledArea::new("outlier area", &r.xs, &r.below_from, &r.below_to)
-                    .fill_color(outlier),
-            );
-            for points in [&p.upper_simplified, &p.lower_simplified] {
-                plot.add(
-                    Line::new("simplified envelope U'/L'", PlotPoints::Borrowed(points))
-                        .color(blue)
-                        .style(egui_plot::LineStyle::dashed_dense()),
-                );
-            }
-            plot.add(
-                Line::new("query", PlotPoints::Borrowed(&p.query))
-                    .color(blue)
-                    .width(2.0),
-            );
-            plot.add(
-                Line::new("candidate", PlotPoints::Borrowed(&p.candidate))
-                    .color(Color32::from_rgb(200, 120, 0))
-                    .width(1.5),
-            );
-            plot.add(
-                Line::new(
-                    "simplified candidate V'",
-                    PlotPoints::Borrowed(&p.candidate_simplified),
-                )
-                .color(Color32::from_rgb(160, 40, 20))
-                .width(2.0),
-            );
-        });
-}
-
-fn alignment_plot(ui: &mut Ui, curve: &CurveView) {
-    let (p, path) = (&curve.plot, &curve.path);
-    let shift = p.shift;
-    ui.label(format!(
-        "Warping path: {} cells, cDTW {:.1}",
-        path.cells.len(),
-        path.distance
-    ))
-    .on_hover_text(format!(
-        "Lines join the samples the path aligns; the candidate is drawn {shift:.0}° lower"
-    ));
-    Plot::new("alignment plot")
-        .height(190.0)
-        .show_axes([true, false])
-        .show(ui, |plot| {
-            for &line in &p.alignment {
-                plot.add(
-                    Line::new("alignment", PlotPoints::from(line.to_vec()))
-                        .color(Color32::from_gray(150))
-                        .width(0.8),
-                );
-            }
-            plot.add(
-                Line::new("query", PlotPoints::Borrowed(&p.query))
-                    .color(Color32::from_rgb(30, 80, 180))
-                    .width(2.0),
-            );
-            plot.add(
-                Line::new("candidate", PlotPoints::Borrowed(&p.candidate_shifted))
-                    .color(Color32::from_rgb(200, 120, 0))
-                    .width(2.0),
-            );
-        });
 }
