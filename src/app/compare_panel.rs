@@ -169,12 +169,7 @@ impl ComparePanel {
         };
         self.plots
             .curve_plot(ui, &comparison.names[k], curve, &time);
-        let clips = Clips {
-            query: &query_clip,
-            candidate: &match_clip,
-        };
-        compare_playback::show(ui, curve, clips, &key, cx.player, cx.camera);
-        // The warping path, with a marker at the cell the skeletons show.
+        // The warping path, with a marker at the cell the skeletons below show.
         let (a, b) = key.query.frames;
         let span = b.saturating_sub(a).max(1);
         let local = cx.player.frame.clamp(a, a + span - 1) - a;
@@ -192,5 +187,10 @@ impl ComparePanel {
             playing: (a + local, other),
         };
         self.plots.alignment_plot(ui, curve, &path);
+        let clips = Clips {
+            query: &query_clip,
+            candidate: &match_clip,
+        };
+        compare_playback::show(ui, curve, clips, &key, cx.player, cx.camera);
     }
 }

@@ -89,12 +89,14 @@ impl ComparePlots {
         let n = &curve.numbers;
         let p = &curve.plot;
         ui.label(format!(
-            "{name}: outlier area S(V', U', L') = {:.1} (LB_Keogh_Lowe, paper), exact form {:.1}, LB_Keogh {:.1}, cDTW {:.1}",
-            n.lb_keogh_lowe_paper, n.lb_keogh_lowe, n.lb_keogh, n.cdtw
+            "{name}: outlier area S(V', U', L') = {:.1} (LB_Keogh_Lowe, paper), exact (a) \
+             S(V, U', L') = {:.1}, exact (b) {:.1}, LB_Keogh {:.1}, cDTW {:.1}",
+            n.lb_keogh_lowe_paper, n.lb_keogh_lowe, n.lb_keogh_lowe_seg, n.lb_keogh, n.cdtw
         ));
         let entries = [
             entry(Role::Envelope, "query envelope U/L", true),
             entry(Role::OutlierArea, "outlier area", true),
+            entry(Role::ExactArea, "exact area (a)", true),
             entry(Role::SimplifiedEnvelope, "simplified envelope U'/L'", false),
             entry(Role::Query, "query", false),
             entry(Role::Candidate, "candidate", false),
@@ -228,6 +230,15 @@ fn curve_items<'a>(
             plot.add(
                 FilledArea::new("outlier area", &r.xs, from, to)
                     .fill_color(Role::OutlierArea.fill()),
+            );
+        }
+    }
+    if show("exact area (a)") {
+        let e = &curve.exact_regions;
+        for (from, to) in [(&e.above_from, &e.above_to), (&e.below_from, &e.below_to)] {
+            plot.add(
+                FilledArea::new("exact area (a)", &e.xs, from, to)
+                    .fill_color(Role::ExactArea.fill()),
             );
         }
     }

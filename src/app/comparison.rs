@@ -121,6 +121,8 @@ pub struct CurvePlot {
 pub struct CurveView {
     pub numbers: CurveComparison,
     pub regions: OutlierRegions,
+    /// The exact form (a)'s regions: the full candidate curve V outside Û, L̂ (SPEC §7).
+    pub exact_regions: OutlierRegions,
     pub path: WarpingPath,
     pub plot: CurvePlot,
 }
@@ -214,11 +216,18 @@ impl Comparison {
                 CurveComparison::new(query.curve(k), candidate.curve(k), &key.params, key.cost);
             let (qf, cf) = (&numbers.query, &numbers.candidate);
             let regions = OutlierRegions::new(&cf.lowe.curve, &qf.lowe.upper, &qf.lowe.lower, m);
+            let exact_regions = OutlierRegions::new(
+                &Polyline::from_samples(&cf.values),
+                &qf.lowe.upper,
+                &qf.lowe.lower,
+                m,
+            );
             let path = warping_path(&qf.values, &cf.values, key.params.band(), key.cost);
             let plot = CurvePlot::new(&numbers, &path, m);
             curves.push(CurveView {
                 numbers,
                 regions,
+                exact_regions,
                 path,
                 plot,
             });

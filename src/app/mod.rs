@@ -38,8 +38,8 @@ pub mod rig_panel;
 pub mod script;
 mod shell;
 pub mod skeleton_view;
-pub mod units;
 pub mod transport;
+pub mod units;
 
 use crate::library::cache::FeatureCache;
 use crate::search::ScanResult;

@@ -192,8 +192,9 @@ fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
         });
     ui.checkbox(&mut settings.heading, "heading curves (beyond the paper)")
         .on_hover_text(
-            "Adds travel direction, turn rate and facing to the ten bone angles, \
-             so walks to the left and to the right differ",
+            "Adds travel direction against the body's facing, turn rate and the heading change \
+             since the first frame to the ten bone angles, so a walk backwards, a sidestep and \
+             a turn differ from a walk; none depends on where the take faced",
         );
     if ui.button("Reset parameters").clicked() {
         let last = settings.last_path.take();

@@ -23,8 +23,10 @@ pub enum Role {
     Candidate,
     /// A curve's Lowe simplification (SPEC §6.1): the simplified candidate V'.
     SimplifiedCurve,
-    /// The outlier area S(V', U', L') (SPEC §7).
+    /// The outlier area S(V', U', L') (SPEC §7, the paper's form).
     OutlierArea,
+    /// The exact form (a)'s area S(V, U', L'), of the full candidate curve (SPEC §7).
+    ExactArea,
     /// The playing frame.
     TimeCursor,
     /// The frames selected for the query.
@@ -36,13 +38,14 @@ pub enum Role {
 }
 
 impl Role {
-    pub const ALL: [Role; 10] = [
+    pub const ALL: [Role; 11] = [
         Role::Query,
         Role::Envelope,
         Role::SimplifiedEnvelope,
         Role::Candidate,
         Role::SimplifiedCurve,
         Role::OutlierArea,
+        Role::ExactArea,
         Role::TimeCursor,
         Role::Selection,
         Role::WarpingPath,
@@ -58,6 +61,7 @@ impl Role {
             Role::Candidate => Color32::from_rgb(255, 150, 30),
             Role::SimplifiedCurve => Color32::from_rgb(190, 100, 255),
             Role::OutlierArea => Color32::from_rgb(235, 50, 50),
+            Role::ExactArea => Color32::from_rgb(140, 90, 30),
             Role::TimeCursor => Color32::from_rgb(255, 235, 60),
             Role::Selection => Color32::from_rgb(0, 200, 210),
             Role::WarpingPath => Color32::from_rgb(235, 80, 200),
@@ -69,6 +73,7 @@ impl Role {
     pub fn fill(self) -> Color32 {
         let alpha = match self {
             Role::OutlierArea => 0.55,
+            Role::ExactArea => 0.45,
             Role::Selection => 0.18,
             _ => 0.22,
         };
@@ -285,7 +290,7 @@ pub fn value_title(name: &str) -> &'static str {
         "travel_forward" => "travel to facing, ° (0 forward, 180 back)",
         "travel_left" => "travel to the left side, ° (0 left, 180 right)",
         "turn" => "turn: 90 + ½ turn rate (°/s), above 90 left",
-        "facing" => "facing: 90 + ½ heading, °, above 90 left",
+        "heading_change" => "heading change since the first frame: 90 + ½ change, °, above 90 left",
         _ => BONE_TITLE,
     }
 }
