@@ -91,7 +91,8 @@ fn a_small_experiment_writes_complete_consistent_files() {
         assert!(kept.windows(2).all(|w| w[1] <= w[0]), "{kept:?}");
     }
     let (_, queries) = read_csv(&out.path().join("queries.csv"));
-    assert_eq!(queries.len(), 2 * 6 * 6, "lengths x queries x modes");
+    let modes_run = mocurve::eval::experiment::MODES.len();
+    assert_eq!(queries.len(), 2 * 6 * modes_run, "lengths x queries x modes");
     for r in &queries {
         let p2 = num(r, "p2");
         assert!((0.0..=1.0).contains(&p2), "P2 {p2}");
@@ -110,7 +111,7 @@ fn a_small_experiment_writes_complete_consistent_files() {
         assert_eq!(r["dismissed"] == "true", d > brute * (1.0 + 1e-9) + 1e-9);
     }
     let (_, modes) = read_csv(&out.path().join("modes.csv"));
-    assert_eq!(modes.len(), 2 * 6);
+    assert_eq!(modes.len(), 2 * modes_run);
     for m in &modes {
         let rows: Vec<_> = queries
             .iter()

@@ -552,6 +552,14 @@ fn two_folders_open_as_one_library_and_a_query_ranks_across_both() {
     let indexes = std::fs::read_dir(&cache).unwrap().count();
     assert_eq!(indexes, 2, "one index per folder");
     assert_eq!((files_under(&a), files_under(&b)), before);
+    // Quit and start again: both folders come back as one library.
+    let mut storage = common::storage::MemoryStorage::default();
+    mocurve::app::save_settings(harness.state().explorer.settings(), &mut storage);
+    let settings = mocurve::app::load_settings(Some(&storage));
+    assert_eq!(
+        mocurve::app::start_source(None, &settings),
+        Source::Folders(vec![a.clone(), b.clone()])
+    );
     // The same through the command line's --open A --open B.
     use clap::Parser as _;
     let cli = mocurve::cli::Cli::try_parse_from([

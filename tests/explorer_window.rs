@@ -332,25 +332,6 @@ fn a_dialog_that_closes_without_a_path_says_nothing_was_chosen() {
     assert!(mocurve::app::dialogs::availability(path, zenity).is_ok());
 }
 
-/// eframe's storage, in memory.
-#[derive(Default)]
-struct MemoryStorage(std::collections::HashMap<String, String>);
-
-impl eframe::Storage for MemoryStorage {
-    fn get_string(&self, key: &str) -> Option<String> {
-        self.0.get(key).cloned()
-    }
-
-    fn set_string(&mut self, key: &str, value: String) {
-        self.0.insert(key.to_string(), value);
-    }
-
-    fn remove_string(&mut self, key: &str) {
-        self.0.remove(key);
-    }
-
-    fn flush(&mut self) {}
-}
 
 /// Whether the last frame asked the window to close.
 fn asked_to_close(harness: &Harness<'static, Explorer>) -> bool {
@@ -406,7 +387,7 @@ fn quit_closes_through_eframe_and_library_and_parameters_come_back() {
     assert!(!asked_to_close(&harness));
     harness.get_by_label_contains("Quit").click();
     assert!(closes_soon(&mut harness), "File › Quit closes the window");
-    let mut storage = MemoryStorage::default();
+    let mut storage = common::storage::MemoryStorage::default();
     mocurve::app::save_settings(harness.state().settings(), &mut storage);
     drop(harness);
     // A new window: the same library, the same parameters.
@@ -430,7 +411,7 @@ fn quit_closes_through_eframe_and_library_and_parameters_come_back() {
     );
     harness.get_by_label("band radius r = 44");
     // Nothing stored: the demo and the defaults.
-    let empty = MemoryStorage::default();
+    let empty = common::storage::MemoryStorage::default();
     let defaults = mocurve::app::load_settings(Some(&empty));
     assert_eq!(defaults, Settings::default());
     assert_eq!(mocurve::app::start_source(None, &defaults), Source::Demo);

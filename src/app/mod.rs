@@ -348,6 +348,10 @@ impl Explorer {
             Source::Folders(roots) => roots.first().cloned(),
             Source::Demo => None,
         };
+        self.settings.also_paths = match &source {
+            Source::Folders(roots) => roots.iter().skip(1).cloned().collect(),
+            Source::Path(_) | Source::Demo => Vec::new(),
+        };
         let mut loaded = Loaded::new(source, opened);
         let heading = loaded.set_heading(self.settings.heading);
         self.status = loaded.summary();

@@ -21,6 +21,8 @@ pub struct Settings {
     pub heading: bool,
     /// The last library opened from disk (None: the demo).
     pub last_path: Option<PathBuf>,
+    /// The other folders of that library when it was several folders in one.
+    pub also_paths: Vec<PathBuf>,
 }
 
 impl Default for Settings {
@@ -34,6 +36,7 @@ impl Default for Settings {
             cost: CostMode::Paper,
             heading: false,
             last_path: None,
+            also_paths: Vec::new(),
         }
     }
 }
@@ -198,8 +201,10 @@ fn show(ui: &mut Ui, settings: &mut Settings) -> bool {
         );
     if ui.button("Reset parameters").clicked() {
         let last = settings.last_path.take();
+        let also = std::mem::take(&mut settings.also_paths);
         *settings = Settings {
             last_path: last,
+            also_paths: also,
             ..Settings::default()
         };
     }

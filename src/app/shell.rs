@@ -155,7 +155,20 @@ pub fn load_settings(storage: Option<&dyn eframe::Storage>) -> Settings {
 pub fn start_source(open: Option<PathBuf>, settings: &Settings) -> Source {
     match (open, &settings.last_path) {
         (Some(path), _) => Source::Path(path),
-        (None, Some(last)) if last.exists() => Source::Path(last.clone()),
+        (None, Some(last)) if last.exists() => {
+            // Several folders come back as one library, less those that are gone.
+            let also: Vec<PathBuf> = settings
+                .also_paths
+                .iter()
+                .filter(|p| p.exists())
+                .cloned()
+                .collect();
+            if also.is_empty() {
+                Source::Path(last.clone())
+            } else {
+                Source::Folders(std::iter::once(last.clone()).chain(also).collect())
+            }
+        }
         _ => Source::Demo,
     }
 }

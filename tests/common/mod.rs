@@ -4,6 +4,9 @@
 
 use std::path::PathBuf;
 
+#[cfg(feature = "gui")]
+pub mod storage;
+
 /// The real motion-capture folder: `MOCURVE_DATA`, else `../shared/mocap` beside the repo.
 /// Returns None (and says why) when it is absent, except under CI, where that is a failure.
 pub fn mocap_dir() -> Option<PathBuf> {
