@@ -92,7 +92,11 @@ fn a_small_experiment_writes_complete_consistent_files() {
     }
     let (_, queries) = read_csv(&out.path().join("queries.csv"));
     let modes_run = mocurve::eval::experiment::MODES.len();
-    assert_eq!(queries.len(), 2 * 6 * modes_run, "lengths x queries x modes");
+    assert_eq!(
+        queries.len(),
+        2 * 6 * modes_run,
+        "lengths x queries x modes"
+    );
     for r in &queries {
         let p2 = num(r, "p2");
         assert!((0.0..=1.0).contains(&p2), "P2 {p2}");

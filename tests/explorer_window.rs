@@ -332,7 +332,6 @@ fn a_dialog_that_closes_without_a_path_says_nothing_was_chosen() {
     assert!(mocurve::app::dialogs::availability(path, zenity).is_ok());
 }
 
-
 /// Whether the last frame asked the window to close.
 fn asked_to_close(harness: &Harness<'static, Explorer>) -> bool {
     harness

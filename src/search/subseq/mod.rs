@@ -21,6 +21,7 @@ mod pruned;
 use super::params::{CostMode, SearchError, band_radius};
 use super::scan::{QueryKind, ScanSink};
 use crate::curve::Envelope;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -383,7 +384,8 @@ pub fn brute(
 /// take (a window's own envelope lies within it), so LB_Keogh of the query against it is a
 /// lower bound for every window (SPEC §4).
 fn take_envelopes(take: &Take, r: usize) -> Vec<Envelope> {
-    take.curves.iter().map(|c| Envelope::new(c, r)).collect()
+    // A take's curves are long (an hour is 108,000 frames): one per core.
+    take.curves.par_iter().map(|c| Envelope::new(c, r)).collect()
 }
 
 /// Reports progress to a sink every few thousand windows.
