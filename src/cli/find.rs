@@ -271,7 +271,7 @@ impl FindCommand {
                 .collect()
         };
         for take in &mut library.takes {
-            *take = Take::new(pick(&take.curves)).unwrap_or(Take { curves: Vec::new() });
+            *take = Take::new(pick(&take.curves)).unwrap_or_default();
         }
         Ok((pick(&query), self.curves.clone()))
     }

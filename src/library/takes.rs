@@ -155,7 +155,7 @@ pub fn at_rate(curves: &BoneAngleCurves, timing: &Timing) -> Vec<Vec<f64>> {
 /// without parsing its file.
 pub fn take_of_entry(entry: &Entry, fps: f64) -> (Take, Timing) {
     let timing = Timing::new(entry.curves.len(), entry.frame_time_secs, fps);
-    let take = Take::new(at_rate(&entry.curves, &timing)).unwrap_or(Take { curves: Vec::new() });
+    let take = Take::new(at_rate(&entry.curves, &timing)).unwrap_or_default();
     (take, timing)
 }
 
@@ -163,7 +163,7 @@ pub fn take_of_entry(entry: &Entry, fps: f64) -> (Take, Timing) {
 /// without the heading curves) as a take at `fps` working frames per second, with its timing.
 pub fn take_of(clip: &Clip, curves: &BoneAngleCurves, fps: f64) -> (Take, Timing) {
     let timing = Timing::new(curves.len(), clip.motion.frame_time_secs, fps);
-    let take = Take::new(at_rate(curves, &timing)).unwrap_or(Take { curves: Vec::new() });
+    let take = Take::new(at_rate(curves, &timing)).unwrap_or_default();
     (take, timing)
 }
 

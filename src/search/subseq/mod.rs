@@ -23,27 +23,70 @@ use super::scan::{QueryKind, ScanSink};
 use crate::curve::Envelope;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 pub use pruned::{find, find_all};
 
 /// One take: its curves (the same curves in the same order for every take and the query), all
 /// of one length, at the working frame rate.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Take {
+    /// Not to be changed once the take has been searched: its envelopes are kept (build a new
+    /// take instead).
     pub curves: Vec<Vec<f64>>,
+    envelopes: EnvelopeCache,
+}
+
+/// The envelopes of a take's curves for the last band radius a search asked for: computing
+/// them costs a pass over every frame of every curve, the same for every query of one length.
+#[derive(Default)]
+struct EnvelopeCache(Mutex<Option<(usize, Arc<Vec<Envelope>>)>>);
+
+impl Clone for EnvelopeCache {
+    fn clone(&self) -> Self {
+        Self(Mutex::new(self.0.lock().ok().and_then(|c| c.clone())))
+    }
+}
+
+/// A cache of what the curves determine: takes are equal when their curves are.
+impl PartialEq for EnvelopeCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for EnvelopeCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("EnvelopeCache")
+    }
 }
 
 impl Take {
     /// A take from its curves; None when they are not all of one length.
     pub fn new(curves: Vec<Vec<f64>>) -> Option<Self> {
         let len = curves.first().map_or(0, Vec::len);
-        curves
-            .iter()
-            .all(|c| c.len() == len)
-            .then_some(Self { curves })
+        curves.iter().all(|c| c.len() == len).then(|| Self {
+            curves,
+            envelopes: EnvelopeCache::default(),
+        })
+    }
+
+    /// The envelope of every curve for radius `r` (SPEC §4), kept for the next search of the
+    /// same radius.
+    fn envelopes(&self, r: usize) -> Arc<Vec<Envelope>> {
+        let mut cache = self.envelopes.0.lock().ok();
+        if let Some(Some((radius, envelopes))) = cache.as_deref()
+            && *radius == r
+        {
+            return Arc::clone(envelopes);
+        }
+        let envelopes = Arc::new(take_envelopes(self, r));
+        if let Some(slot) = cache.as_deref_mut() {
+            *slot = Some((r, Arc::clone(&envelopes)));
+        }
+        envelopes
     }
 
     /// Frames at the working rate.
@@ -385,7 +428,10 @@ pub fn brute(
 /// lower bound for every window (SPEC §4).
 fn take_envelopes(take: &Take, r: usize) -> Vec<Envelope> {
     // A take's curves are long (an hour is 108,000 frames): one per core.
-    take.curves.par_iter().map(|c| Envelope::new(c, r)).collect()
+    take.curves
+        .par_iter()
+        .map(|c| Envelope::new(c, r))
+        .collect()
 }
 
 /// Reports progress to a sink every few thousand windows.

@@ -17,10 +17,7 @@
 //! threshold (strictly), so every window whose distance can be an answer gets its exact
 //! distance, and the greedy choice among them is brute force's.
 
-use super::{
-    FindOptions, FindResult, FindStats, Prepared, Take, Threshold, WindowMatch, progress,
-    take_envelopes,
-};
+use super::{FindOptions, FindResult, FindStats, Prepared, Take, Threshold, WindowMatch, progress};
 use crate::curve::Envelope;
 use crate::search::dtw::{WIDE, cdtw, cdtw_wide};
 use crate::search::params::{CostMode, SearchError};
@@ -81,7 +78,7 @@ pub fn find(
 struct Search<'a> {
     prepared: &'a Prepared<'a>,
     query_envelopes: Vec<Envelope>,
-    take_envelopes: Vec<Vec<Envelope>>,
+    take_envelopes: Vec<std::sync::Arc<Vec<Envelope>>>,
     /// (take, first window) of every block.
     blocks: Vec<(usize, usize)>,
     next: AtomicUsize,
@@ -118,11 +115,7 @@ impl<'a> Search<'a> {
         Self {
             prepared,
             query_envelopes: prepared.query.iter().map(|q| Envelope::new(q, r)).collect(),
-            take_envelopes: prepared
-                .takes
-                .iter()
-                .map(|t| take_envelopes(t, r))
-                .collect(),
+            take_envelopes: prepared.takes.iter().map(|t| t.envelopes(r)).collect(),
             blocks,
             next: AtomicUsize::new(0),
             done: AtomicU64::new(0),
@@ -249,7 +242,7 @@ impl<'a> Search<'a> {
         }
         // Then the query against the take's envelope; per curve the larger of the two.
         let mut rows = 0.0;
-        let envelopes = p.query.iter().zip(&self.take_envelopes[take]);
+        let envelopes = p.query.iter().zip(self.take_envelopes[take].iter());
         for ((q, take_env), bound) in envelopes.zip(scratch.bounds.iter_mut()) {
             let (upper, lower) = (
                 &take_env.upper[start..start + n],
