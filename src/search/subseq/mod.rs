@@ -39,16 +39,26 @@ pub struct Take {
     envelopes: EnvelopeCache,
 }
 
-/// The envelopes of a take's curves for the last band radius a search asked for: computing
-/// them costs a pass over every frame of every curve, the same for every query of one length.
+/// What searches derive from a take's curves and keep: the envelopes for the last band radius
+/// a search asked for (a pass over every frame of every curve, the same for every query of one
+/// length), and the sums of every run of [`PAA`] frames.
 #[derive(Default)]
-struct EnvelopeCache(Mutex<Option<(usize, Arc<Vec<Envelope>>)>>);
+struct EnvelopeCache(
+    Mutex<Option<(usize, Arc<Vec<Envelope>>)>>,
+    std::sync::OnceLock<Arc<Vec<Vec<f64>>>>,
+);
 
 impl Clone for EnvelopeCache {
     fn clone(&self) -> Self {
-        Self(Mutex::new(self.0.lock().ok().and_then(|c| c.clone())))
+        Self(
+            Mutex::new(self.0.lock().ok().and_then(|c| c.clone())),
+            self.1.clone(),
+        )
     }
 }
+
+/// Frames per block of the piecewise-aggregate bound ([`pruned`]'s first LB_Keogh).
+pub(crate) const PAA: usize = 8;
 
 /// A cache of what the curves determine: takes are equal when their curves are.
 impl PartialEq for EnvelopeCache {
@@ -71,6 +81,19 @@ impl Take {
             curves,
             envelopes: EnvelopeCache::default(),
         })
+    }
+
+    /// Per curve, the sum of frames i..i + PAA for every i (kept once computed).
+    fn block_sums(&self) -> Arc<Vec<Vec<f64>>> {
+        let sums = self.envelopes.1.get_or_init(|| {
+            Arc::new(
+                self.curves
+                    .par_iter()
+                    .map(|c| c.windows(PAA).map(|w| w.iter().sum()).collect())
+                    .collect(),
+            )
+        });
+        Arc::clone(sums)
     }
 
     /// The envelope of every curve for radius `r` (SPEC §4), kept for the next search of the

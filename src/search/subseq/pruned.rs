@@ -17,7 +17,9 @@
 //! threshold (strictly), so every window whose distance can be an answer gets its exact
 //! distance, and the greedy choice among them is brute force's.
 
-use super::{FindOptions, FindResult, FindStats, Prepared, Take, Threshold, WindowMatch, progress};
+use super::{
+    FindOptions, FindResult, FindStats, PAA, Prepared, Take, Threshold, WindowMatch, progress,
+};
 use crate::curve::Envelope;
 use crate::search::dtw::{WIDE, cdtw, cdtw_wide};
 use crate::search::params::{CostMode, SearchError};
@@ -79,6 +81,11 @@ struct Search<'a> {
     prepared: &'a Prepared<'a>,
     query_envelopes: Vec<Envelope>,
     take_envelopes: Vec<std::sync::Arc<Vec<Envelope>>>,
+    /// Per take and curve, the sums of every run of [`PAA`] frames.
+    take_sums: Vec<std::sync::Arc<Vec<Vec<f64>>>>,
+    /// Per query curve and block of [`PAA`] frames, the largest U and the smallest L of the
+    /// query's envelope over the block.
+    query_blocks: Vec<(Vec<f64>, Vec<f64>)>,
     /// (take, first window) of every block.
     blocks: Vec<(usize, usize)>,
     next: AtomicUsize,
@@ -112,10 +119,28 @@ impl<'a> Search<'a> {
                     .map(move |s| (t, s))
             })
             .collect();
+        let query_envelopes: Vec<Envelope> =
+            prepared.query.iter().map(|q| Envelope::new(q, r)).collect();
+        let query_blocks = query_envelopes
+            .iter()
+            .map(|e| {
+                let over = |v: &[f64], f: fn(f64, f64) -> f64, start: f64| {
+                    v.chunks_exact(PAA)
+                        .map(|b| b.iter().copied().fold(start, f))
+                        .collect()
+                };
+                (
+                    over(&e.upper, f64::max, f64::NEG_INFINITY),
+                    over(&e.lower, f64::min, f64::INFINITY),
+                )
+            })
+            .collect();
         Self {
             prepared,
-            query_envelopes: prepared.query.iter().map(|q| Envelope::new(q, r)).collect(),
+            query_envelopes,
             take_envelopes: prepared.takes.iter().map(|t| t.envelopes(r)).collect(),
+            take_sums: prepared.takes.iter().map(Take::block_sums).collect(),
+            query_blocks,
             blocks,
             next: AtomicUsize::new(0),
             done: AtomicU64::new(0),
@@ -224,6 +249,23 @@ impl<'a> Search<'a> {
         if kim > limit {
             stats.pruned_by_bound += 1;
             return;
+        }
+        // A piecewise-aggregate LB_Keogh first: per block of PAA frames, PAA times the cost of
+        // the window's mean outside the widest envelope over the block. By convexity
+        // (Jensen) it is at most LB_Keogh's sum over the block, so at most cDTW; it costs a
+        // PAA-th of LB_Keogh, from the take's block sums.
+        let sums = &self.take_sums[take];
+        let mut paa = 0.0;
+        for (s, (upper, lower)) in sums.iter().zip(&self.query_blocks) {
+            for (j, (hi, lo)) in upper.iter().zip(lower).enumerate() {
+                let mean = s[start + PAA * j] / PAA as f64;
+                let d = (mean - hi).max(0.0) + (lo - mean).max(0.0);
+                paa += PAA as f64 * cost.value_cost(d);
+            }
+            if paa > limit {
+                stats.pruned_by_bound += 1;
+                return;
+            }
         }
         // LB_Keogh of the window against the query's envelope, curve after curve, abandoned
         // once past the threshold: it prunes most windows alone (the take's envelope, wider,
