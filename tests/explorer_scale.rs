@@ -64,6 +64,16 @@ fn timed_steps(harness: &mut Harness<'static, Explorer>, steps: usize) -> Vec<f6
 }
 
 fn report(what: &str, mut times: Vec<f64>) {
+    if std::env::var_os("SLOWEST").is_some() {
+        let mut order: Vec<usize> = (0..times.len()).collect();
+        order.sort_by(|&a, &b| times[b].total_cmp(&times[a]));
+        let top: Vec<String> = order
+            .iter()
+            .take(3)
+            .map(|&i| format!("#{i} {:.1} ms", times[i]))
+            .collect();
+        println!("{what}: slowest {}", top.join(", "));
+    }
     times.sort_by(f64::total_cmp);
     let n = times.len();
     println!(

@@ -371,7 +371,37 @@ impl QueryJob {
     }
 }
 
+/// Threads a search may take: every core but one, which the window keeps (on 2 cores a search
+/// on both delayed frames by 20 ms; issue 13 wants every frame under 16 ms while one runs).
+pub fn search_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .saturating_sub(1)
+        .max(1)
+}
+
+/// The pool the queries' parallel work (index builds, the scan's first pass) runs in:
+/// [`search_threads`] threads, made once.
+fn search_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(search_threads())
+            .thread_name(|i| format!("mocurve-search-{i}"))
+            .build()
+            .ok()
+    })
+    .as_ref()
+}
+
 fn run_query(request: QueryRequest, cancel: &AtomicBool, sink: &Sink) -> QueryDone {
+    match search_pool() {
+        Some(pool) => pool.install(|| run_query_here(request, cancel, sink)),
+        None => run_query_here(request, cancel, sink),
+    }
+}
+
+fn run_query_here(request: QueryRequest, cancel: &AtomicBool, sink: &Sink) -> QueryDone {
     let started = Instant::now();
     // An index is reused (or rebuilt from its resampled curves) only for the same motions and
     // curves (the heading curves change the set).

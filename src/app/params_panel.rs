@@ -42,7 +42,7 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The scan options these settings ask for (threads: all cores).
+    /// The scan options these settings ask for (threads: all cores but the window's).
     pub fn scan_options(&self, exclude: Vec<usize>) -> ScanOptions {
         ScanOptions {
             kind: if self.range {
@@ -53,7 +53,7 @@ impl Settings {
             bound: self.bound,
             cost: self.cost,
             delta: self.delta,
-            threads: 0,
+            threads: super::jobs::search_threads(),
             exclude,
             weights: None,
             dependent: false,
