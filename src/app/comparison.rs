@@ -109,12 +109,6 @@ pub struct CurvePlot {
     pub candidate_simplified: Vec<PlotPoint>,
     /// The value range of the envelope and the candidate.
     pub range: (f64, f64),
-    /// How far below the query the alignment plot draws the candidate, degrees.
-    pub shift: f64,
-    /// The candidate `shift` lower.
-    pub candidate_shifted: Vec<PlotPoint>,
-    /// The alignment lines: one in every few cells of the warping path.
-    pub alignment: Vec<[[f64; 2]; 2]>,
 }
 
 /// One curve of the comparison.
@@ -146,11 +140,11 @@ fn polyline_points(p: &Polyline) -> Vec<PlotPoint> {
         .collect()
 }
 
-fn samples(values: &[f64], shift: f64) -> Vec<PlotPoint> {
+fn samples(values: &[f64]) -> Vec<PlotPoint> {
     values
         .iter()
         .enumerate()
-        .map(|(i, &v)| PlotPoint::new(i as f64, v - shift))
+        .map(|(i, &v)| PlotPoint::new(i as f64, v))
         .collect()
 }
 
@@ -161,7 +155,7 @@ fn span<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
 }
 
 impl CurvePlot {
-    fn new(numbers: &CurveComparison, path: &WarpingPath, m: usize) -> Self {
+    fn new(numbers: &CurveComparison, m: usize) -> Self {
         let (q, c) = (&numbers.query, &numbers.candidate);
         let range = span(
             q.envelope
@@ -170,29 +164,14 @@ impl CurvePlot {
                 .chain(&q.envelope.upper)
                 .chain(&c.values),
         );
-        let (lo, hi) = span(q.values.iter().chain(&c.values));
-        let shift = (hi - lo).max(1.0) * 1.2;
-        let every = (path.cells.len() / 60).max(1);
-        let alignment = path
-            .cells
-            .iter()
-            .step_by(every)
-            .filter_map(|&(i, j)| {
-                let (a, b) = (q.values.get(i)?, c.values.get(j)?);
-                Some([[i as f64, *a], [j as f64, b - shift]])
-            })
-            .collect();
         Self {
             xs: (0..m).map(|i| i as f64).collect(),
-            query: samples(&q.values, 0.0),
-            candidate: samples(&c.values, 0.0),
+            query: samples(&q.values),
+            candidate: samples(&c.values),
             upper_simplified: polyline_points(&q.lowe.upper),
             lower_simplified: polyline_points(&q.lowe.lower),
             candidate_simplified: polyline_points(&c.lowe.curve),
             range,
-            shift,
-            candidate_shifted: samples(&c.values, shift),
-            alignment,
         }
     }
 }
@@ -223,7 +202,7 @@ impl Comparison {
                 m,
             );
             let path = warping_path(&qf.values, &cf.values, key.params.band(), key.cost);
-            let plot = CurvePlot::new(&numbers, &path, m);
+            let plot = CurvePlot::new(&numbers, m);
             curves.push(CurveView {
                 numbers,
                 regions,

@@ -46,6 +46,9 @@ struct Shell {
     dialogs: Dialogs,
     script: Option<Script>,
     screenshot: Option<Screenshot>,
+    /// A size asked for on the command line, applied on the first frame: it wins over the
+    /// size eframe restores from the last window.
+    resize: Option<[f32; 2]>,
 }
 
 /// A screenshot to save once the start script has settled, then close the window.
@@ -126,6 +129,10 @@ impl Shell {
 
 impl eframe::App for Shell {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if let Some([w, h]) = self.resize.take() {
+            ui.ctx()
+                .send_viewport_cmd(egui::ViewportCommand::InnerSize(egui::vec2(w, h)));
+        }
         self.explorer.ui(ui);
         self.dialogs.update(&mut self.explorer, ui.ctx());
         self.script(ui.ctx());
@@ -235,6 +242,7 @@ impl Shell {
         let mut explorer = Explorer::new(source, settings);
         explorer.set_cache(options.cache_dir.map(FeatureCache::new));
         let scripted = options.query.is_some() || options.view.is_some();
+        let resize = options.size;
         let screenshot = options.screenshot.map(|path| Screenshot {
             path,
             receiver: None,
@@ -246,6 +254,7 @@ impl Shell {
             script: (scripted || screenshot.is_some())
                 .then(|| Script::new(options.query, options.view)),
             screenshot,
+            resize,
         }
     }
 }
