@@ -7,6 +7,7 @@
 
 mod common;
 
+use common::ui::{harness, mask_timings, motion_index, run_query_on, select, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -17,81 +18,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
-
-fn harness(source: Source) -> Harness<'static, Explorer> {
-    let app = Explorer::new(source, Settings::default());
-    let mut harness = Harness::builder()
-        .with_size([1500.0, 950.0])
-        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-/// Steps until the explorer has nothing running or pending, then lets the layout settle.
-fn settle(harness: &mut Harness<'static, Explorer>) {
-    let started = Instant::now();
-    loop {
-        harness.step();
-        if !harness.state().is_busy() {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the explorer did not settle"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
-}
-
-fn motion_index(harness: &Harness<'static, Explorer>, name: &str) -> usize {
-    let library = harness.state().library().unwrap();
-    library
-        .clips
-        .infos()
-        .iter()
-        .position(|c| c.name == name)
-        .unwrap()
-}
-
-/// Selects a motion as a person would: types its name into the filter, clicks its row.
-fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .click();
-    harness.run_steps(1);
-    harness.state_mut().clear_filter();
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .type_text(name);
-    harness.run_steps(2);
-    harness
-        .get_all_by_role_and_label(Role::Button, name)
-        .next()
-        .unwrap()
-        .click();
-    settle(harness);
-}
-
-fn run_query_on(harness: &mut Harness<'static, Explorer>, name: &str) {
-    select(harness, name);
-    harness
-        .get_by_role_and_label(Role::Button, "Use as query")
-        .click();
-    settle(harness);
-}
-
-/// Hides what changes from run to run (timings) before a snapshot: from each such label's
-/// left edge, a fixed width, so the mask does not move with the text's length.
-fn mask_timings(harness: &mut Harness<'static, Explorer>) {
-    let rects: Vec<egui::Rect> = harness
-        .query_all_by_label_contains(" ms")
-        .map(|n| egui::Rect::from_min_size(n.rect().min, egui::vec2(420.0, n.rect().height())))
-        .collect();
-    for rect in rects {
-        harness.mask(rect);
-    }
-}
 
 #[test]
 fn opens_on_the_demo_library_and_shows_the_selected_motion() {

@@ -9,6 +9,7 @@
 
 mod common;
 
+use common::ui::{run_query_on, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
@@ -18,64 +19,16 @@ use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
-    let app = Explorer::new(source, Settings::default());
-    let mut harness = Harness::builder()
-        .with_size(size)
-        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
+    let harness = common::ui::harness_at(source, size);
     // Tooltips at once when hovered (the default waits half a second).
     harness
         .ctx
         .all_styles_mut(|s| s.interaction.tooltip_delay = 0.0);
-    settle(&mut harness);
     harness
 }
 
 fn harness(source: Source) -> Harness<'static, Explorer> {
     harness_at(source, [1500.0, 950.0])
-}
-
-/// Steps until the explorer has nothing running or pending, then lets the layout settle.
-fn settle(harness: &mut Harness<'static, Explorer>) {
-    let started = Instant::now();
-    loop {
-        harness.step();
-        if !harness.state().is_busy() {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the explorer did not settle"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
-}
-
-/// Selects a motion as a person would: types its name into the filter, clicks its row.
-fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .click();
-    harness.run_steps(1);
-    harness.state_mut().clear_filter();
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .type_text(name);
-    harness.run_steps(2);
-    harness
-        .get_all_by_role_and_label(Role::Button, name)
-        .next()
-        .unwrap()
-        .click();
-    settle(harness);
-}
-
-fn run_query_on(harness: &mut Harness<'static, Explorer>, name: &str) {
-    select(harness, name);
-    harness
-        .get_by_role_and_label(Role::Button, "Use as query")
-        .click();
-    settle(harness);
 }
 
 /// The left edge of the query panel (its "Run query" button).

@@ -7,72 +7,20 @@
 #![cfg(feature = "gui")]
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
+mod common;
+
+use common::ui::{mask_timings, select, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use egui_plot::PlotTransform;
 use mocurve::app::jobs::Source;
 use mocurve::app::plot_style::{self, Role as PlotRole};
-use mocurve::app::{Explorer, Settings, View};
-use std::time::{Duration, Instant};
+use mocurve::app::{Explorer, View};
 
+/// An explorer at `size`, stepping as a 60 Hz display (two clicks in a row are a double-click).
 fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
-    let app = Explorer::new(source, Settings::default());
-    let mut harness = Harness::builder()
-        .with_size(size)
-        // Frames of a 60 Hz display, so two clicks in a row are a double-click.
-        .with_step_dt(1.0 / 60.0)
-        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-/// Steps until the explorer has nothing running or pending, then lets the layout settle.
-fn settle(harness: &mut Harness<'static, Explorer>) {
-    let started = Instant::now();
-    loop {
-        harness.step();
-        if !harness.state().is_busy() {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the explorer did not settle"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
-}
-
-/// Selects a motion as a person would: types its name into the filter, clicks its row.
-fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .click();
-    harness.run_steps(1);
-    harness.state_mut().clear_filter();
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .type_text(name);
-    harness.run_steps(2);
-    harness
-        .get_all_by_role_and_label(Role::Button, name)
-        .next()
-        .unwrap()
-        .click();
-    settle(harness);
-}
-
-/// Hides what changes from run to run (timings) before a snapshot: from each such label's
-/// left edge, a fixed width, so the mask does not move with the text's length.
-fn mask_timings(harness: &mut Harness<'static, Explorer>) {
-    let rects: Vec<egui::Rect> = harness
-        .query_all_by_label_contains(" ms")
-        .map(|n| egui::Rect::from_min_size(n.rect().min, egui::vec2(420.0, n.rect().height())))
-        .collect();
-    for rect in rects {
-        harness.mask(rect);
-    }
+    common::ui::harness_with(source, size, Some(1.0 / 60.0))
 }
 
 fn curves_transform(harness: &Harness<'static, Explorer>) -> PlotTransform {

@@ -10,15 +10,16 @@
 
 mod common;
 
+use common::ui::{harness_at, select, settle};
 use egui::accesskit::Role;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use mocurve::app::jobs::Source;
 use mocurve::app::skeleton_view::{self, Camera, Drawn};
-use mocurve::app::{Explorer, Settings, View};
+use mocurve::app::{Explorer, View};
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const WALK: &str = "dataset-1_walk_normal_001.bvh";
 const PUNCH: &str = "dataset-1_punch_normal_001.bvh";
@@ -47,48 +48,6 @@ fn on_the_walk(size: [f32; 2]) -> Option<(tempfile::TempDir, Harness<'static, Ex
     let mut harness = harness_at(Source::Path(folder), size);
     select(&mut harness, WALK);
     Some((dir, harness))
-}
-
-fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
-    let app = Explorer::new(source, Settings::default());
-    let mut harness = Harness::builder()
-        .with_size(size)
-        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-/// Steps until the explorer has nothing running or pending, then lets the layout settle.
-fn settle(harness: &mut Harness<'static, Explorer>) {
-    let started = Instant::now();
-    loop {
-        harness.step();
-        if !harness.state().is_busy() {
-            break;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the explorer did not settle"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
-}
-
-/// Selects a motion as a person would: types its name into the filter, clicks its row.
-fn select(harness: &mut Harness<'static, Explorer>, name: &str) {
-    click(harness, Role::TextInput, "Filter", 1);
-    harness.state_mut().clear_filter();
-    harness
-        .get_by_role_and_label(Role::TextInput, "Filter")
-        .type_text(name);
-    harness.run_steps(2);
-    harness
-        .get_all_by_role_and_label(Role::Button, name)
-        .next()
-        .unwrap()
-        .click();
-    settle(harness);
 }
 
 /// `n` presses of `key`, each pressed and released, all arriving within one frame (as quick

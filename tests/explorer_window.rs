@@ -6,6 +6,7 @@
 
 mod common;
 
+use common::ui::{harness_at, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -120,30 +121,6 @@ fn a_start_query_outside_the_library_or_its_frames_fails_with_a_message() {
         panic!("frames beyond the clip cannot be the query");
     };
     assert!(message.contains("0..100000"), "{message}");
-}
-
-fn harness_at(source: Source, size: [f32; 2]) -> Harness<'static, Explorer> {
-    let app = Explorer::new(source, Settings::default());
-    let mut harness = Harness::builder()
-        .with_size(size)
-        .build_ui_state(|ui, app: &mut Explorer| app.ui(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-fn settle(harness: &mut Harness<'static, Explorer>) {
-    let started = Instant::now();
-    while {
-        harness.step();
-        harness.state().is_busy()
-    } {
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "never settled"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
 }
 
 /// The motion view's plots and the query controls lie inside a window of `size`, the plots

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 #[cfg(feature = "gui")]
 pub mod storage;
+#[cfg(feature = "gui")]
+pub mod ui;
 
 /// The real motion-capture folder: `MOCURVE_DATA`, else `../shared/mocap` beside the repo.
 /// Returns None (and says why) when it is absent, except under CI, where that is a failure.
