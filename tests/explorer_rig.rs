@@ -9,24 +9,17 @@
 
 mod common;
 
+use common::ui::{WithDialogs, settle_dialogs as settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use mocurve::app::dialogs::{Dialogs, Opener};
+use mocurve::app::dialogs::Opener;
 use mocurve::app::jobs::Source;
-use mocurve::app::{DialogRequest, Explorer, Settings, View};
-use mocurve::library::cache::FeatureCache;
+use mocurve::app::{DialogRequest, Settings, View};
 use mocurve::library::{LoadOptions, load_clip};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
-
-/// The explorer with dialogs as the window has them, but a test's opener.
-struct WithDialogs {
-    explorer: Explorer,
-    dialogs: Dialogs,
-}
 
 /// An opener that answers each request with the path given for it and records the requests.
 fn opener(answers: Vec<(DialogRequest, PathBuf)>) -> (Opener, Arc<Mutex<Vec<DialogRequest>>>) {
@@ -62,37 +55,7 @@ fn harness_with(
     size: [f32; 2],
     available: Result<(), String>,
 ) -> Harness<'static, WithDialogs> {
-    let mut explorer = Explorer::new(source, Settings::default());
-    explorer.set_cache(cache.map(FeatureCache::new));
-    let app = WithDialogs {
-        explorer,
-        dialogs: Dialogs::new(opener, available),
-    };
-    let mut harness = Harness::builder().with_size(size).build_ui_state(
-        |ui, s: &mut WithDialogs| {
-            s.explorer.ui(ui);
-            s.dialogs.update(&mut s.explorer, ui.ctx());
-        },
-        app,
-    );
-    settle(&mut harness);
-    harness
-}
-
-/// Steps until nothing runs in the background and no dialog is open.
-fn settle(harness: &mut Harness<'static, WithDialogs>) {
-    let started = Instant::now();
-    while {
-        harness.step();
-        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
-    } {
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "never settled"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(3);
+    common::ui::dialogs_harness(source, cache, opener, size, available)
 }
 
 /// Selects a motion as a person would: types its name into the filter, clicks its row.

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::ui::{harness_at, settle};
+use common::ui::{WithDialogs, harness_at, settle, settle_dialogs};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -202,57 +202,11 @@ fn a_window_resized_to_9000_and_back_keeps_its_state_and_layout() {
     assert_usable(&harness, egui::vec2(800.0, 600.0), false);
 }
 
-/// The explorer with dialogs as the window has them, but a test's opener and availability.
-struct WithDialogs {
-    explorer: Explorer,
-    dialogs: mocurve::app::dialogs::Dialogs,
-}
-
 fn with_dialogs(
     opener: mocurve::app::dialogs::Opener,
     available: Result<(), String>,
 ) -> Harness<'static, WithDialogs> {
-    let app = WithDialogs {
-        explorer: Explorer::new(Source::Demo, Settings::default()),
-        dialogs: mocurve::app::dialogs::Dialogs::new(opener, available),
-    };
-    let mut harness = Harness::builder()
-        .with_size([1500.0, 950.0])
-        .build_ui_state(
-            |ui, s: &mut WithDialogs| {
-                s.explorer.ui(ui);
-                s.dialogs.update(&mut s.explorer, ui.ctx());
-            },
-            app,
-        );
-    let started = Instant::now();
-    while {
-        harness.step();
-        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
-    } {
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "never settled"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(2);
-    harness
-}
-
-fn settle_dialogs(harness: &mut Harness<'static, WithDialogs>) {
-    let started = Instant::now();
-    while {
-        harness.step();
-        harness.state().explorer.is_busy() || harness.state().dialogs.is_open()
-    } {
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "never settled"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(2);
+    common::ui::dialogs_harness(Source::Demo, None, opener, [1500.0, 950.0], available)
 }
 
 #[test]
