@@ -4,8 +4,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests fail loudly")]
 
+use mocurve::curve::Envelope;
 use mocurve::search::CostMode;
-use mocurve::search::dtw::{WIDE, cdtw, cdtw_rows, cdtw_wide, naive_dtw};
+use mocurve::search::bounds::TimeLevels;
+use mocurve::search::dtw::{WIDE, cdtw, cdtw_rows, cdtw_wide, cdtw_wide_tails, naive_dtw};
 use proptest::prelude::*;
 
 fn cost_of(code: u8) -> CostMode {
@@ -60,6 +62,52 @@ proptest! {
                 if r + 1 >= m {
                     prop_assert!(close(got[l], naive_dtw(&q, &others[l], cost)));
                 }
+            }
+        }
+    }
+
+    /// With tails (the suffix sums of each lane's column terms against the query: LB_Keogh's
+    /// against the query's envelope, or the levelled time-aware terms for the paper cost, as
+    /// the subsequence search builds them), an abandoned lane's true distance is still above
+    /// its threshold, and a finished lane equals the single-pair kernel bit for bit.
+    #[test]
+    fn tails_never_hide_a_distance_below_its_threshold((q, others, r, code, factors) in case()) {
+        let cost = cost_of(code);
+        let m = q.len();
+        let rr = r.min(m - 1);
+        let truth: Vec<f64> = others.iter().map(|o| cdtw_rows(&q, o, r, cost, f64::INFINITY)).collect();
+        let thresholds: [f64; WIDE] = std::array::from_fn(|l| {
+            if factors[l] > 2.0 { f64::INFINITY } else { truth[l] * factors[l] }
+        });
+        let envelope = Envelope::new(&q, rr);
+        let levels = TimeLevels::new(&q, rr, cost);
+        let mut tails = vec![[0.0; WIDE]; m + 1];
+        for (l, o) in others.iter().enumerate() {
+            let terms: Vec<f64> = if cost.time_weight() > 0.0 {
+                let mut t = Vec::new();
+                levels.bound(o, cost, &mut t);
+                t
+            } else {
+                o.iter()
+                    .zip(&envelope.upper)
+                    .zip(&envelope.lower)
+                    .map(|((&w, &hi), &lo)| cost.value_cost((w - hi).max(0.0) + (lo - w).max(0.0)))
+                    .collect()
+            };
+            let mut sum = 0.0;
+            for i in (0..m).rev() {
+                sum += terms[i];
+                tails[i][l] = sum * (1.0 - 1e-12);
+            }
+        }
+        let lanes: [&[f64]; WIDE] = std::array::from_fn(|l| others[l].as_slice());
+        let got = cdtw_wide_tails(&q, lanes, r, cost, thresholds, &tails);
+        for l in 0..WIDE {
+            if got[l].is_infinite() {
+                prop_assert!(truth[l] > thresholds[l], "lane {l} abandoned at {} but is {}", thresholds[l], truth[l]);
+            } else {
+                let single = cdtw(&q, &others[l], r, cost, f64::INFINITY);
+                prop_assert_eq!(got[l].to_bits(), single.to_bits());
             }
         }
     }

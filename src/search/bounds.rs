@@ -4,7 +4,9 @@
 use super::params::CostMode;
 use crate::curve::envelope::Envelope;
 
+mod levels;
 mod lowe;
+pub use levels::{TimeLevels, lb_time_aware};
 pub use lowe::{
     LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg, segment_correction,
 };
@@ -103,107 +105,38 @@ fn outside_sum<const SQUARED: bool>(v: &[f64], hi: &[f64], lo: &[f64]) -> f64 {
     sum
 }
 
+/// [`outside_cost`] that also leaves each sample's term in `terms` (resized to v's length).
+pub(crate) fn outside_terms(
+    v: &[f64],
+    hi: &[f64],
+    lo: &[f64],
+    cost: CostMode,
+    terms: &mut Vec<f64>,
+) -> f64 {
+    terms.clear();
+    terms.extend(v.iter().zip(hi).zip(lo).map(|((&x, &h), &l)| {
+        let d = positive(x - h) + positive(l - x);
+        if cost == CostMode::Squared { d * d } else { d }
+    }));
+    sum8(terms)
+}
+
+/// The sum of `terms` in eight partial sums (the additions do not wait on each other).
+pub(crate) fn sum8(terms: &[f64]) -> f64 {
+    let mut partial = [0.0f64; 8];
+    let chunks = terms.chunks_exact(8);
+    let rest: f64 = chunks.remainder().iter().sum();
+    for chunk in chunks {
+        for (p, x) in partial.iter_mut().zip(chunk) {
+            *p += x;
+        }
+    }
+    partial.iter().sum::<f64>() + rest
+}
+
 #[inline(always)]
 fn positive(x: f64) -> f64 {
     if x > 0.0 { x } else { 0.0 }
-}
-
-/// The time-aware bound for costs with a time term (SPEC §4): each row i of a path pays at least
-/// min over k of dist(v_i, [L^k_i, U^k_i]) + w_t * k, with U^k, L^k the envelopes of `q` of
-/// radius k <= r grown one step at a time. Never below LB_Keogh; equals it when w_t = 0.
-pub fn lb_time_aware(q: &[f64], v: &[f64], r: usize, cost: CostMode, abandon_above: f64) -> f64 {
-    let wt = cost.time_weight();
-    let m = q.len().min(v.len());
-    let mut sum = 0.0;
-    for i in 0..m {
-        let x = v[i];
-        let (mut lo, mut hi) = (q[i], q[i]);
-        let mut best = cost.value_cost(outside(x, lo, hi));
-        let mut k = 1;
-        while k <= r && wt * (k as f64) < best {
-            if let Some(&p) = i.checked_sub(k).and_then(|j| q.get(j)) {
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-            if let Some(&p) = q.get(i + k) {
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-            best = best.min(cost.value_cost(outside(x, lo, hi)) + wt * k as f64);
-            k += 1;
-        }
-        sum += best;
-        if sum > abandon_above {
-            return sum;
-        }
-    }
-    sum
-}
-
-/// A relaxation of the time-aware bound that costs O(m log r) per candidate instead of
-/// O(m r): offsets k are grouped in levels [k_l, k_{l+1}) (0, 1, 2, 4, 8, ...); a cell at an
-/// offset in level l costs at least dist(v_i, envelope of radius k_{l+1} - 1) + w_t * k_l, so
-/// each row pays at least the minimum of that over the levels. Below the exact time-aware bound,
-/// never below LB_Keogh (the last level is the full band at the largest offset... plus its time).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TimeLevels {
-    /// (k_l, envelope of radius k_{l+1} - 1) for each level.
-    levels: Vec<(usize, Envelope)>,
-    time_weight: f64,
-}
-
-impl TimeLevels {
-    /// The levels of curve `q` for band radius `r`.
-    pub fn new(q: &[f64], r: usize, cost: CostMode) -> Self {
-        let mut starts = vec![0usize];
-        let mut k = 1;
-        while k <= r {
-            starts.push(k);
-            k *= 2;
-        }
-        let levels = starts
-            .iter()
-            .enumerate()
-            .map(|(l, &start)| {
-                let radius = starts.get(l + 1).map_or(r, |&next| next - 1);
-                (start, Envelope::new(q, radius))
-            })
-            .collect();
-        Self {
-            levels,
-            time_weight: cost.time_weight(),
-        }
-    }
-
-    /// The bound for rows `v`, using `scratch` (resized to v's length), which is left holding
-    /// each row's term.
-    pub fn bound(&self, v: &[f64], cost: CostMode, scratch: &mut Vec<f64>) -> f64 {
-        scratch.clear();
-        scratch.resize(v.len(), f64::INFINITY);
-        let squared = cost == CostMode::Squared;
-        for (start, envelope) in &self.levels {
-            let time = self.time_weight * *start as f64;
-            for (((acc, &x), &hi), &lo) in scratch
-                .iter_mut()
-                .zip(v)
-                .zip(&envelope.upper)
-                .zip(&envelope.lower)
-            {
-                let d = positive(x - hi) + positive(lo - x);
-                let c = if squared { d * d } else { d } + time;
-                *acc = if c < *acc { c } else { *acc };
-            }
-        }
-        let mut partial = [0.0f64; 8];
-        let chunks = scratch.chunks_exact(8);
-        let rest: f64 = chunks.remainder().iter().sum();
-        for chunk in chunks {
-            for (p, x) in partial.iter_mut().zip(chunk) {
-                *p += x;
-            }
-        }
-        partial.iter().sum::<f64>() + rest
-    }
 }
 
 /// A curve and an envelope as means over segments of a few samples, in the steps of a

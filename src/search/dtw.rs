@@ -593,7 +593,7 @@ fn lockstep<const C: u8>(
 }
 
 mod lanes;
-pub use lanes::{WIDE, cdtw_wide};
+pub use lanes::{WIDE, cdtw_wide, cdtw_wide_tails};
 
 #[cfg(test)]
 mod tests;

@@ -46,17 +46,39 @@ pub fn cdtw_wide(
     cost: CostMode,
     abandon_above: V,
 ) -> V {
+    cdtw_wide_tails(a, others, r, cost, abandon_above, &[])
+}
+
+/// [`cdtw_wide`] with the lanes' tails: `tails[i][l]` a lower bound of what a path of lane l
+/// still pays in rows i.. and columns i.., non-increasing in i, m + 1 entries (or none). On
+/// anti-diagonal s every cell lies in a row and a column at most h = min(m - 1, (s + r) / 2),
+/// so a path through it still pays `tails[h + 1]`, which is added to the anti-diagonal's
+/// smallest cell before the comparison with the threshold (UCR Suite's cumulative bound).
+pub fn cdtw_wide_tails(
+    a: &[f64],
+    others: [&[f64]; WIDE],
+    r: usize,
+    cost: CostMode,
+    abandon_above: V,
+    tails: &[V],
+) -> V {
     match cost {
-        CostMode::Paper => wide::<1>(a, others, r, abandon_above),
-        CostMode::Abs => wide::<0>(a, others, r, abandon_above),
-        CostMode::Squared => wide::<2>(a, others, r, abandon_above),
+        CostMode::Paper => wide::<1>(a, others, r, abandon_above, tails),
+        CostMode::Abs => wide::<0>(a, others, r, abandon_above, tails),
+        CostMode::Squared => wide::<2>(a, others, r, abandon_above, tails),
     }
 }
 
 /// Prepares the buffers (a thread's, reused) and runs the kernel. The kernel is a separate
 /// multiversioned function because a closure (the thread-local's) would be compiled without
 /// the caller's target features.
-fn wide<const C: u8>(a: &[f64], others: [&[f64]; WIDE], r: usize, abandon_above: V) -> V {
+fn wide<const C: u8>(
+    a: &[f64],
+    others: [&[f64]; WIDE],
+    r: usize,
+    abandon_above: V,
+    tails: &[V],
+) -> V {
     let m = others.iter().fold(a.len(), |n, o| n.min(o.len()));
     if m == 0 {
         return [0.0; WIDE];
@@ -71,7 +93,15 @@ fn wide<const C: u8>(a: &[f64], others: [&[f64]; WIDE], r: usize, abandon_above:
             buffer.clear();
             buffer.resize(m + 2, INF);
         }
-        wide_in::<C>(&a[..m], rev, r.min(m - 1), abandon_above, [d2, d1, d0])
+        let tails = if tails.len() > m { tails } else { &[] };
+        wide_in::<C>(
+            &a[..m],
+            rev,
+            r.min(m - 1),
+            abandon_above,
+            tails,
+            [d2, d1, d0],
+        )
     })
 }
 
@@ -87,23 +117,30 @@ fn wide_in<const C: u8>(
     rev: &[V],
     r: usize,
     abandon_above: V,
+    tails: &[V],
     [d2, d1, d0]: [&mut Vec<V>; 3],
 ) -> V {
     let m = a.len();
     let checking = abandon_above.iter().any(|t| t.is_finite());
     let mut alive = [true; WIDE];
-    let mut previous_min: V = std::array::from_fn(|l| local::<C>(a[0] - rev[m - 1][l], 0.0));
-    d1[1] = previous_min;
+    let tail = |i: usize| tails.get(i).copied().unwrap_or([0.0; WIDE]);
+    d1[1] = std::array::from_fn(|l| local::<C>(a[0] - rev[m - 1][l], 0.0));
+    let first_tail = tail(1);
+    let mut previous_min: V = std::array::from_fn(|l| d1[1][l] + first_tail[l]);
     if m == 1 {
         return finish(d1[1], abandon_above);
     }
     for s in 1..=2 * (m - 1) {
         let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
         let hi = s.min(m - 1).min((s + r) / 2);
-        let row_min = cells::<C>(a, rev, s, lo, hi, d2, d1, d0, checking);
+        let mut row_min = cells::<C>(a, rev, s, lo, hi, d2, d1, d0, checking);
         d0[lo] = INF;
         d0[hi + 2] = INF;
         if checking {
+            let t = tail(hi + 1);
+            for l in 0..WIDE {
+                row_min[l] += t[l];
+            }
             let mut any = false;
             for l in 0..WIDE {
                 let dead = row_min[l] > abandon_above[l] && previous_min[l] > abandon_above[l];

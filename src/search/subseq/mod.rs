@@ -16,6 +16,7 @@
 //! [`pruned`]): a window is skipped, or its cDTW abandoned, only when its distance is sure to
 //! exceed a threshold that the k-th answer cannot exceed (see [`Threshold`]).
 
+mod paa;
 mod pruned;
 
 use super::params::{CostMode, SearchError, band_radius};
@@ -44,7 +45,7 @@ pub struct Take {
 /// length), and the sums of every run of [`PAA`] frames.
 #[derive(Default)]
 struct EnvelopeCache(
-    Mutex<Option<(usize, Arc<Vec<Envelope>>)>>,
+    Mutex<Option<(usize, Arc<TakeEnvelopes>)>>,
     std::sync::OnceLock<Arc<Vec<Vec<f64>>>>,
 );
 
@@ -98,7 +99,7 @@ impl Take {
 
     /// The envelope of every curve for radius `r` (SPEC §4), kept for the next search of the
     /// same radius.
-    fn envelopes(&self, r: usize) -> Arc<Vec<Envelope>> {
+    fn envelopes(&self, r: usize) -> Arc<TakeEnvelopes> {
         let mut cache = self.envelopes.0.lock().ok();
         if let Some(Some((radius, envelopes))) = cache.as_deref()
             && *radius == r
@@ -446,15 +447,41 @@ pub fn brute(
     })
 }
 
-/// The envelope of every curve of a take, for radius r: valid for every window inside the
-/// take (a window's own envelope lies within it), so LB_Keogh of the query against it is a
-/// lower bound for every window (SPEC §4).
-fn take_envelopes(take: &Take, r: usize) -> Vec<Envelope> {
+/// What the bounds of [`pruned`] read of a take for one band radius.
+struct TakeEnvelopes {
+    /// The envelope of every curve for radius r: valid for every window inside the take (a
+    /// window's own envelope lies within it), so LB_Keogh of the query against it is a lower
+    /// bound for every window (SPEC §4).
+    envelopes: Vec<Envelope>,
+    /// Per curve, at i, the largest U and the smallest L of frames i..i + PAA (for the
+    /// piecewise-aggregate bound of the query against the take's envelope).
+    block_upper: Vec<Vec<f64>>,
+    block_lower: Vec<Vec<f64>>,
+}
+
+fn take_envelopes(take: &Take, r: usize) -> TakeEnvelopes {
     // A take's curves are long (an hour is 108,000 frames): one per core.
-    take.curves
+    let envelopes: Vec<Envelope> = take
+        .curves
         .par_iter()
         .map(|c| Envelope::new(c, r))
-        .collect()
+        .collect();
+    let blocks = |side: fn(&Envelope) -> &Vec<f64>, pick: fn(f64, f64) -> f64, pad: f64| {
+        envelopes
+            .par_iter()
+            .map(|e| {
+                side(e)
+                    .windows(PAA)
+                    .map(|w| w.iter().copied().reduce(pick).unwrap_or(pad))
+                    .collect()
+            })
+            .collect()
+    };
+    TakeEnvelopes {
+        block_upper: blocks(|e| &e.upper, f64::max, f64::INFINITY),
+        block_lower: blocks(|e| &e.lower, f64::min, f64::NEG_INFINITY),
+        envelopes,
+    }
 }
 
 /// Reports progress to a sink every few thousand windows.

@@ -2,30 +2,40 @@
 //! SPEC §4: windows in take order, blocks of them shared out to the workers; for each window,
 //! cheapest first, each against the shared threshold ([`super::Threshold`]):
 //!
-//! 1. LB_Kim: the first and the last cells, on every path.
-//! 2. LB_Keogh of the window against the query's envelope (one term per column), abandoned as
-//!    soon as it passes the threshold.
-//! 3. LB_Keogh of the query against the take's envelope (one term per row; the take's
-//!    envelope, computed once per query, contains every window's own).
-//! 4. cDTW curve after curve, each abandoned once what it has paid, plus the curves done, plus
-//!    the bounds of 2 and 3 of the curves still to do, passes the threshold.
+//! 1. The piecewise-aggregate LB_Keogh both ways ([`super::paa`]), computed for every window
+//!    before the scan ([`seed`]) and compared there with one instruction.
+//! 2. LB_Keogh of the query against the take's envelope (one term per row; the take's
+//!    envelope, computed once per band radius and kept, contains every window's own),
+//!    abandoned as soon as it passes the threshold.
+//! 3. The window against the query, per curve the larger of this and 2: the levelled
+//!    time-aware bound (SPEC §4, [`TimeLevels`]) where the cost has a time term, else LB_Keogh
+//!    against the query's envelope; its column terms are kept.
+//! 4. cDTW curve after curve, eight windows per vector, each lane abandoned once what it has
+//!    paid, plus the tail of its column terms ([`cdtw_wide_tails`]), plus the curves done,
+//!    plus the bounds of the curves still to do, passes the threshold.
 //!
-//! Before the scan, the windows with the smallest LB_Kim get their exact distance, so that the
-//! threshold is low from the first block on.
+//! Before the scan, the windows with the smallest aggregate bound get their exact distance, so
+//! that the threshold is low from the first block on. LB_Kim (first and last cells) is not
+//! used: it pruned none of the 3.9 million windows that reached it in the 3-hour benchmark
+//! (`mocurve scale --takes 3`), the aggregate bound before it pruning 73% of them.
 //!
 //! A window is dropped only when a lower bound, or the cDTW's partial bound, exceeds the
-//! threshold (strictly), so every window whose distance can be an answer gets its exact
-//! distance, and the greedy choice among them is brute force's.
+//! threshold (strictly, with a margin for rounding), so every window whose distance can be an
+//! answer gets its exact distance, and the greedy choice among them is brute force's.
 
 use super::{
-    FindOptions, FindResult, FindStats, PAA, Prepared, Take, Threshold, WindowMatch, progress,
+    FindOptions, FindResult, FindStats, PAA, Prepared, Take, TakeEnvelopes, Threshold, WindowMatch,
+    progress,
 };
 use crate::curve::Envelope;
-use crate::search::dtw::{WIDE, cdtw, cdtw_wide};
+use crate::search::bounds::TimeLevels;
+use crate::search::dtw::{WIDE, cdtw, cdtw_wide_tails};
 use crate::search::params::{CostMode, SearchError};
 use crate::search::scan::{NoSink, ScanSink};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
+
+mod seed;
 
 /// Windows a worker takes at a time.
 const BLOCK: usize = 2048;
@@ -43,11 +53,12 @@ pub fn find(
     let started = Instant::now();
     let prepared = Prepared::new(query, takes, options)?;
     let mut search = Search::new(&prepared);
-    search.seed();
     let threads = match options.threads {
         0 => std::thread::available_parallelism().map_or(1, usize::from),
         t => t,
     };
+    search.aggregate_pass(threads, cancel);
+    search.seed();
     let stats: Vec<FindStats> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| scope.spawn(|| search.work(cancel, sink)))
@@ -80,7 +91,11 @@ pub fn find(
 struct Search<'a> {
     prepared: &'a Prepared<'a>,
     query_envelopes: Vec<Envelope>,
-    take_envelopes: Vec<std::sync::Arc<Vec<Envelope>>>,
+    /// The query's time-aware levels per curve, for costs with a time term.
+    query_levels: Option<Vec<TimeLevels>>,
+    take_envelopes: Vec<std::sync::Arc<TakeEnvelopes>>,
+    /// Per query curve, the means of its blocks of [`PAA`] frames.
+    query_means: Vec<Vec<f64>>,
     /// Per take and curve, the sums of every run of [`PAA`] frames.
     take_sums: Vec<std::sync::Arc<Vec<Vec<f64>>>>,
     /// Per query curve and block of [`PAA`] frames, the largest U and the smallest L of the
@@ -91,6 +106,8 @@ struct Search<'a> {
     next: AtomicUsize,
     done: AtomicU64,
     threshold: Threshold,
+    /// Per take and window, the piecewise-aggregate bound ([`super::paa::aggregates`]).
+    aggregates: Vec<Vec<f64>>,
     /// The windows [`Search::seed`] computed, sorted: the scan does not compute them again.
     seeded: Vec<(usize, usize)>,
 }
@@ -104,6 +121,13 @@ struct Scratch {
     survivors: Vec<(usize, f64)>,
     /// Their per-curve bounds, one run of `curves` each.
     survivor_bounds: Vec<f64>,
+    /// The cDTW tails of the lanes at hand ([`tails_of`]).
+    tails: Vec<[f64; WIDE]>,
+    /// The survivors' column terms, n per curve each: the time-aware ones where the cost has a
+    /// time term, else LB_Keogh's against the query's envelope.
+    terms: Vec<f64>,
+    /// One curve's time-aware terms.
+    level: Vec<f64>,
 }
 
 impl<'a> Search<'a> {
@@ -137,8 +161,24 @@ impl<'a> Search<'a> {
             .collect();
         Self {
             prepared,
+            query_levels: (prepared.options.cost.time_weight() > 0.0).then(|| {
+                prepared
+                    .query
+                    .iter()
+                    .map(|q| TimeLevels::new(q, r, prepared.options.cost))
+                    .collect()
+            }),
             query_envelopes,
             take_envelopes: prepared.takes.iter().map(|t| t.envelopes(r)).collect(),
+            query_means: prepared
+                .query
+                .iter()
+                .map(|q| {
+                    q.chunks_exact(PAA)
+                        .map(|b| b.iter().sum::<f64>() / PAA as f64)
+                        .collect()
+                })
+                .collect(),
             take_sums: prepared.takes.iter().map(Take::block_sums).collect(),
             query_blocks,
             blocks,
@@ -146,54 +186,7 @@ impl<'a> Search<'a> {
             done: AtomicU64::new(0),
             threshold: Threshold::new(prepared),
             seeded: Vec::new(),
-        }
-    }
-
-    /// A first threshold before the scan: the exact distances of the windows with the smallest
-    /// LB_Kim (a few per answer wanted), so that the scan prunes from its first block on.
-    fn seed(&mut self) {
-        let p = self.prepared;
-        let Some(needed) = self.threshold.needed else {
-            return;
-        };
-        let n = p.n;
-        let cost = p.options.cost;
-        let mut kims: Vec<(f64, usize, usize)> = Vec::with_capacity(p.window_count());
-        for (t, take) in p.takes.iter().enumerate() {
-            for start in 0..take.windows(n) {
-                if p.is_occurrence(t, start) {
-                    continue;
-                }
-                let kim: f64 = p
-                    .query
-                    .iter()
-                    .zip(&take.curves)
-                    .map(|(q, c)| {
-                        cost.value_cost(q[0] - c[start])
-                            + cost.value_cost(q[n - 1] - c[start + n - 1])
-                    })
-                    .sum();
-                kims.push((kim, t, start));
-            }
-        }
-        let seeds = (8 * needed).min(kims.len());
-        if seeds == 0 {
-            return;
-        }
-        kims.select_nth_unstable_by(seeds - 1, |a, b| a.0.total_cmp(&b.0));
-        let everything = vec![0.0; p.query.len()];
-        self.seeded = kims[..seeds].iter().map(|&(_, t, s)| (t, s)).collect();
-        self.seeded.sort_unstable();
-        for &(kim, take, start) in &kims[..seeds] {
-            if let Some(distance) = self.curve_by_curve(take, start, f64::INFINITY, &everything) {
-                let found = WindowMatch {
-                    take,
-                    start,
-                    distance,
-                    lower_bound: kim,
-                };
-                self.threshold.record(p, found);
-            }
+            aggregates: Vec::new(),
         }
     }
 
@@ -213,6 +206,7 @@ impl<'a> Search<'a> {
             let end = (first + BLOCK).min(self.prepared.takes[take].windows(self.prepared.n));
             scratch.survivors.clear();
             scratch.survivor_bounds.clear();
+            scratch.terms.clear();
             for start in first..end {
                 self.window(take, start, &mut stats, &mut scratch);
                 if scratch.survivors.len() == 4 * WIDE {
@@ -242,68 +236,66 @@ impl<'a> Search<'a> {
         let threshold = self.threshold.get();
         // Bounds and distances are summed in different orders: never prune on rounding alone.
         let limit = threshold + 1e-9 * threshold.abs().max(1.0);
-        let mut kim = 0.0;
-        for (q, c) in p.query.iter().zip(curves) {
-            kim += cost.value_cost(q[0] - c[start]) + cost.value_cost(q[n - 1] - c[start + n - 1]);
-        }
-        if kim > limit {
+        // The piecewise-aggregate bound, both ways, computed before the scan: it prunes most
+        // windows alone.
+        let aggregate = self.aggregates[take][start];
+        if aggregate > limit {
             stats.pruned_by_bound += 1;
             return;
         }
-        // A piecewise-aggregate LB_Keogh first: per block of PAA frames, PAA times the cost of
-        // the window's mean outside the widest envelope over the block. By convexity
-        // (Jensen) it is at most LB_Keogh's sum over the block, so at most cDTW; it costs a
-        // PAA-th of LB_Keogh, from the take's block sums.
-        let sums = &self.take_sums[take];
-        let mut paa = 0.0;
-        for (s, (upper, lower)) in sums.iter().zip(&self.query_blocks) {
-            for (j, (hi, lo)) in upper.iter().zip(lower).enumerate() {
-                let mean = s[start + PAA * j] / PAA as f64;
-                let d = (mean - hi).max(0.0) + (lo - mean).max(0.0);
-                paa += PAA as f64 * cost.value_cost(d);
-            }
-            if paa > limit {
-                stats.pruned_by_bound += 1;
-                return;
-            }
-        }
-        // LB_Keogh of the window against the query's envelope, curve after curve, abandoned
-        // once past the threshold: it prunes most windows alone (the take's envelope, wider,
-        // gives the smaller bound), so the other way is computed only for those it leaves.
+        let bounds = &self.take_envelopes[take];
+        // LB_Keogh of the query against the take's envelope, curve after curve, abandoned once
+        // past the threshold.
         scratch.bounds.clear();
-        let mut columns = 0.0;
-        for (c, query_env) in curves.iter().zip(&self.query_envelopes) {
-            let window = &c[start..start + n];
-            let column = outside(window, &query_env.upper, &query_env.lower, cost);
-            columns += column;
-            scratch.bounds.push(column);
-            if columns > limit {
-                stats.pruned_by_bound += 1;
-                return;
-            }
-        }
-        // Then the query against the take's envelope; per curve the larger of the two.
         let mut rows = 0.0;
-        let envelopes = p.query.iter().zip(self.take_envelopes[take].iter());
-        for ((q, take_env), bound) in envelopes.zip(scratch.bounds.iter_mut()) {
+        for (q, take_env) in p.query.iter().zip(&bounds.envelopes) {
             let (upper, lower) = (
                 &take_env.upper[start..start + n],
                 &take_env.lower[start..start + n],
             );
             let row = outside(q, upper, lower, cost);
             rows += row;
-            *bound = bound.max(row);
+            scratch.bounds.push(row);
             if rows > limit {
                 stats.pruned_by_bound += 1;
                 return;
             }
         }
-        let lower_bound = kim.max(columns).max(rows);
-        let each: f64 = scratch.bounds.iter().sum();
-        if each > limit {
-            stats.pruned_by_bound += 1;
-            return;
+        // Then the window against the query: the time-aware bound (SPEC §4) where the cost has
+        // a time term (every column j of a path pays at least the levelled min over offsets of
+        // the window's value outside the query's envelope of that offset, plus the offset's
+        // time; never below LB_Keogh), else LB_Keogh against the query's envelope. Per curve
+        // the larger of the two ways; the column terms are kept for the cDTW's tails.
+        let first = scratch.terms.len();
+        // The rows' bounds of the curves still to do count as well.
+        let mut total = rows;
+        let mut columns = 0.0;
+        for (curve, c) in curves.iter().enumerate() {
+            let window = &c[start..start + n];
+            let column = match &self.query_levels {
+                Some(levels) => levels[curve].bound(window, cost, &mut scratch.level),
+                None => {
+                    let env = &self.query_envelopes[curve];
+                    crate::search::bounds::outside_terms(
+                        window,
+                        &env.upper,
+                        &env.lower,
+                        cost,
+                        &mut scratch.level,
+                    )
+                }
+            };
+            scratch.terms.extend_from_slice(&scratch.level);
+            columns += column;
+            total += (column - scratch.bounds[curve]).max(0.0);
+            scratch.bounds[curve] = scratch.bounds[curve].max(column);
+            if total > limit {
+                scratch.terms.truncate(first);
+                stats.pruned_by_bound += 1;
+                return;
+            }
         }
+        let lower_bound = aggregate.max(columns).max(rows).max(total);
         scratch.survivors.push((start, lower_bound));
         scratch.survivor_bounds.extend_from_slice(&scratch.bounds);
     }
@@ -321,6 +313,7 @@ impl<'a> Search<'a> {
             return;
         }
         let bounds = std::mem::take(&mut scratch.survivor_bounds);
+        let mut tails = std::mem::take(&mut scratch.tails);
         let threshold = self.threshold.get();
         let limit = threshold + 1e-9 * threshold.abs().max(1.0);
         let curves = &p.takes[take].curves;
@@ -334,13 +327,17 @@ impl<'a> Search<'a> {
                 let mut others: [&[f64]; WIDE] = [&curves[curve][first..first + n]; WIDE];
                 // Spare lanes: a negative threshold abandons them at once.
                 let mut budgets = [-1.0; WIDE];
+                let mut terms: [&[f64]; WIDE] = [&[]; WIDE];
                 for (lane, &i) in chunk.iter().enumerate() {
                     let start = items[i].0;
                     others[lane] = &curves[curve][start..start + n];
                     rest[i] = (rest[i] - bounds[i * k + curve]).max(0.0);
                     budgets[lane] = limit - paid[i] - rest[i] * (1.0 - 1e-12);
+                    let at = (i * k + curve) * n;
+                    terms[lane] = &scratch.terms[at..at + n];
                 }
-                let d = cdtw_wide(q, others, p.band, p.options.cost, budgets);
+                tails_of(terms, chunk.len(), &mut tails);
+                let d = cdtw_wide_tails(q, others, p.band, p.options.cost, budgets, &tails);
                 for (lane, &i) in chunk.iter().enumerate() {
                     if d[lane].is_finite() && paid[i] + d[lane] <= limit {
                         paid[i] += d[lane];
@@ -363,6 +360,8 @@ impl<'a> Search<'a> {
             };
             self.threshold.record(p, found);
         }
+        scratch.tails = tails;
+        scratch.terms.clear();
         scratch.survivors = items;
         scratch.survivors.clear();
         scratch.survivor_bounds = bounds;
@@ -393,6 +392,25 @@ impl<'a> Search<'a> {
             }
         }
         Some(distance)
+    }
+}
+
+/// The cDTW tails of one curve of the lanes (the first `lanes` of `terms`, the others copies
+/// of the first), lanes together, n + 1 values, for [`cdtw_wide_tails`]: at i, the sum of the
+/// window's column terms from i on ([`Scratch::terms`]) — what every path still pays in columns
+/// i.. (SPEC §4, UCR Suite's cumulative bound). Shaved by 1e-12 for the rounding of sums taken
+/// in another order than the cDTW's.
+fn tails_of(terms: [&[f64]; WIDE], lanes: usize, out: &mut Vec<[f64; WIDE]>) {
+    let n = terms[0].len();
+    let terms: [&[f64]; WIDE] = std::array::from_fn(|l| terms[l.min(lanes.max(1) - 1)]);
+    out.clear();
+    out.resize(n + 1, [0.0; WIDE]);
+    let mut sum = [0.0; WIDE];
+    for i in (0..n).rev() {
+        for l in 0..WIDE {
+            sum[l] += terms[l].get(i).copied().unwrap_or(0.0);
+        }
+        out[i] = sum.map(|x| x * (1.0 - 1e-12));
     }
 }
 
