@@ -64,6 +64,8 @@ pub struct TakesReport {
     pub curve_bytes: u64,
     pub memory_after_build: Option<Memory>,
     pub find_ms: Times,
+    /// Each query's time, in order.
+    pub find_ms_each: Vec<f64>,
     pub brute_force_ms: Times,
     pub mean_pruned_by_bound: f64,
     pub mean_abandoned: f64,
@@ -167,6 +169,7 @@ pub fn run(sources: &[BoneAngleCurves], config: &TakesConfig) -> Result<TakesRep
         curve_bytes: (frames * curves * 8) as u64,
         memory_after_build,
         find_ms: Times::of(&find_ms),
+        find_ms_each: find_ms.clone(),
         brute_force_ms: Times::of(&brute_ms),
         mean_pruned_by_bound: pruned / q,
         mean_abandoned: abandoned / q,

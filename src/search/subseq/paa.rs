@@ -10,6 +10,9 @@
 //! consecutive numbers, and the query's side is the same in every lane.
 
 use super::PAA;
+
+// The lanes of the eight windows are the frames of one block.
+const _: () = assert!(PAA == 8);
 use crate::search::params::CostMode;
 
 /// What the aggregate bound reads, per curve: the take's sums of frames i..i + PAA, the query's
@@ -60,12 +63,17 @@ fn aggregates_in<const SQUARED: bool>(
                 &sides.take_lower[curve],
             );
             let (mut columns, mut rows) = ([0.0f64; 8], [0.0f64; 8]);
-            for b in 0..blocks {
-                let at = s + PAA * b;
-                let (x, h, w) = (&sums[at..at + 8], &hi[at..at + 8], &lo[at..at + 8]);
+            // Block b of the eight windows is frames s + 8b .. s + 8b + 8 (PAA = 8 lanes).
+            let span = s..s + PAA * blocks;
+            let take_blocks = sums[span.clone()]
+                .chunks_exact(8)
+                .zip(hi[span.clone()].chunks_exact(8))
+                .zip(lo[span].chunks_exact(8));
+            let query_blocks = upper.iter().zip(lower).zip(means);
+            for (((x, h), w), ((&up, &down), &mean)) in take_blocks.zip(query_blocks) {
                 for l in 0..8 {
-                    columns[l] += term::<SQUARED>(x[l] * scale, upper[b], lower[b]);
-                    rows[l] += term::<SQUARED>(means[b], h[l], w[l]);
+                    columns[l] += term::<SQUARED>(x[l] * scale, up, down);
+                    rows[l] += term::<SQUARED>(mean, h[l], w[l]);
                 }
             }
             for l in 0..8 {

@@ -108,8 +108,9 @@ struct Search<'a> {
     threshold: Threshold,
     /// Per take and window, the piecewise-aggregate bound ([`super::paa::aggregates`]).
     aggregates: Vec<Vec<f64>>,
-    /// The windows [`Search::seed`] computed, sorted: the scan does not compute them again.
-    seeded: Vec<(usize, usize)>,
+    /// The windows [`Search::seed`] computed (take, start, whether to the end), sorted: the
+    /// scan does not compute them again.
+    seeded: Vec<(usize, usize, bool)>,
 }
 
 /// One worker's buffers.
@@ -226,8 +227,15 @@ impl<'a> Search<'a> {
             stats.excluded += 1;
             return;
         }
-        if self.seeded.binary_search(&(take, start)).is_ok() {
-            stats.full_dtw += 1;
+        if let Ok(i) = self
+            .seeded
+            .binary_search_by(|&(t, s, _)| (t, s).cmp(&(take, start)))
+        {
+            if self.seeded[i].2 {
+                stats.full_dtw += 1;
+            } else {
+                stats.abandoned += 1;
+            }
             return;
         }
         let cost = p.options.cost;
