@@ -1,7 +1,7 @@
 //! The command line's error: what went wrong, the exit code it earns, and (through
 //! `std::error::Error::source`) the chain of causes the binary prints once.
 
-use crate::library::cache::OpenError;
+use crate::library::cache::{IndexFileError, OpenError};
 use crate::motion::{LoadError, LoadErrorKind};
 use crate::search::SearchError;
 use std::path::{Path, PathBuf};
@@ -30,6 +30,9 @@ pub enum CliError {
     /// The feature index refused the parameters.
     #[error(transparent)]
     Open(#[from] OpenError),
+    /// A saved index that cannot be used (the error names the file).
+    #[error(transparent)]
+    Index(#[from] IndexFileError),
     /// Reading or writing a file failed.
     #[error("cannot {action} {}", path.display())]
     Io {
@@ -67,7 +70,7 @@ impl CliError {
     /// The exit code this error earns: 3 when a file could not be read or written, else 2.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Io { .. } => EXIT_IO,
+            Self::Io { .. } | Self::Index(_) => EXIT_IO,
             Self::Load(e) if matches!(e.kind, LoadErrorKind::Io(_)) => EXIT_IO,
             _ => EXIT_USAGE,
         }

@@ -13,6 +13,7 @@ pub mod experiment;
 pub mod find;
 pub mod inspect;
 pub mod query;
+mod query_index;
 pub mod scale;
 pub mod synth;
 

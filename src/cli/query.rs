@@ -14,16 +14,26 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
 /// `mocurve query --library PATH --query FILE`: everything `query` is asked.
 #[derive(Args, Debug)]
 pub struct QueryCommand {
     /// The library: a folder (searched recursively) or one file.
-    #[arg(long, value_name = "PATH")]
-    pub library: PathBuf,
+    #[arg(long, value_name = "PATH", required_unless_present = "index")]
+    pub library: Option<PathBuf>,
+    /// A saved index (`scale --save-index DIR` writes DIR/index.arrow; a library's index file
+    /// in the cache folder works too), searched directly with its own length, epsilon and
+    /// sigmas; its motions' curves are read as the scan needs them.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["library", "heading"])]
+    pub index: Option<PathBuf>,
     /// The query clip.
-    #[arg(long, value_name = "FILE")]
-    pub query: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "query_motion")]
+    pub query: Option<PathBuf>,
+    /// With --index: motion N of the index (from 0) as the query, left out of the results
+    /// unless --include-self.
+    #[arg(long, value_name = "N", requires = "index", conflicts_with_all = ["query", "query_frames"])]
+    pub query_motion: Option<usize>,
     /// Use frames A..B of the query (end exclusive).
     #[arg(long, value_name = "A..B", value_parser = parse_frames)]
     pub query_frames: Option<(usize, usize)>,
@@ -81,12 +91,22 @@ pub struct QueryCommand {
 }
 
 /// A library ready to scan, with what the report needs of each motion.
-struct Opened {
-    files: Vec<PathBuf>,
-    labels: Vec<Option<String>>,
-    failures: Vec<LoadFailure>,
-    index: SearchIndex,
-    index_info: Option<IndexInfo>,
+pub(super) struct Opened {
+    pub(super) files: Vec<PathBuf>,
+    pub(super) labels: Vec<Option<String>>,
+    pub(super) failures: Vec<LoadFailure>,
+    pub(super) index: SearchIndex,
+    pub(super) index_info: Option<IndexInfo>,
+}
+
+/// The query as scanned: its features (and its mirror image's with --mirror), the motions
+/// left out, its name and frames.
+pub(super) struct Query {
+    pub(super) features: MotionFeatures,
+    pub(super) image: Option<MotionFeatures>,
+    pub(super) exclude: Vec<usize>,
+    pub(super) name: String,
+    pub(super) frames: [usize; 2],
 }
 
 #[derive(Debug, Serialize)]
@@ -141,6 +161,10 @@ pub struct StatsInfo {
     pub abandoned: usize,
     pub pruning_power: f64,
     pub elapsed_ms: f64,
+    /// Opening the library or index (reading, checking, parsing what changed), wall time.
+    pub open_ms: f64,
+    /// The scan alone (reading on demand the curves it visits, with --index), wall time.
+    pub scan_ms: f64,
     pub exact: bool,
     pub failed_files: Vec<String>,
     /// What the feature index did: null without one.
@@ -152,6 +176,13 @@ pub struct IndexInfo {
     pub reused: usize,
     pub parsed: usize,
     pub rebuilt: Option<String>,
+    /// With --index: the index file, its bytes and the motions whose curves the scan read.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file_bytes: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motions_read: Option<usize>,
 }
 
 /// Parses `A..B` (end exclusive).
@@ -189,7 +220,7 @@ impl QueryCommand {
         }
     }
 
-    fn kind(&self) -> QueryKind {
+    pub(super) fn kind(&self) -> QueryKind {
         if self.range {
             QueryKind::Range
         } else {
@@ -199,79 +230,119 @@ impl QueryCommand {
 
     /// The curves of a clip that this query compares: the bone angles, and the heading curves
     /// when asked.
-    fn curves_of(&self, clip: &Clip) -> crate::curve::BoneAngleCurves {
+    pub(super) fn curves_of(&self, clip: &Clip) -> crate::curve::BoneAngleCurves {
         clip.curves_for(self.heading)
     }
 
     /// Runs the query; returns its report and the exit code (1 when some files failed).
     pub fn report(&self, options: &LoadOptions) -> Result<(QueryReport, u8), CliError> {
+        if let Some(file) = &self.index {
+            return super::query_index::report(self, file, options);
+        }
         let params = self.params();
         params.validate()?;
-        let query_clip = load_clip(&self.query, options)?;
+        let (Some(library), Some(query_file)) = (&self.library, &self.query) else {
+            return Err(CliError::usage(
+                "--library and --query are needed without --index",
+            ));
+        };
+        let query_clip = load_clip(query_file, options)?;
         let frames = query_clip.curves.len();
         let (start, end) = self.query_frames.unwrap_or((0, frames));
         if start >= end || end > frames || end - start < 2 {
             return Err(SearchError::QueryRange { start, end, frames }.into());
         }
-        if !self.library.exists() {
+        if !library.exists() {
             return Err(CliError::usage(format!(
                 "{}: no such file or directory",
-                self.library.display()
+                library.display()
             )));
         }
-        let opened = self.open(options, params)?;
+        let started = Instant::now();
+        let opened = self.open(library, options, params)?;
+        let open_ms = started.elapsed().as_secs_f64() * 1e3;
         if opened.index.is_empty() {
             return Err(CliError::usage(format!(
                 "{}: {} ({} files failed)",
-                self.library.display(),
+                library.display(),
                 SearchError::EmptyLibrary,
                 opened.failures.len()
             )));
         }
-        let query = MotionFeatures::new(&self.curves_of(&query_clip).slice(start..end), &params);
-        let exclude = if self.include_self {
-            Vec::new()
-        } else {
-            (0..opened.files.len())
-                .filter(|&i| same_file(&opened.files[i], &self.query))
-                .collect()
+        let curves = self.curves_of(&query_clip).slice(start..end);
+        let query = Query {
+            features: MotionFeatures::new(&curves, &params),
+            image: self
+                .mirror
+                .then(|| MotionFeatures::new(&mirrored(&curves), &params)),
+            exclude: self.exclude_file(&opened, query_file),
+            name: query_file.display().to_string(),
+            frames: [start, end],
         };
+        self.answer(&opened, &query, params, open_ms)
+    }
+
+    /// The motions of `opened` that are the query's own file, unless --include-self.
+    pub(super) fn exclude_file(&self, opened: &Opened, query_file: &Path) -> Vec<usize> {
+        if self.include_self {
+            return Vec::new();
+        }
+        (0..opened.files.len())
+            .filter(|&i| same_file(&opened.files[i], query_file))
+            .collect()
+    }
+
+    /// Scans `opened` for `query` and reports; the exit code is 1 when some files failed.
+    pub(super) fn answer(
+        &self,
+        opened: &Opened,
+        query: &Query,
+        params: IndexParams,
+        open_ms: f64,
+    ) -> Result<(QueryReport, u8), CliError> {
         let scan_options = ScanOptions {
             kind: self.kind(),
             bound: self.bound,
             cost: self.cost,
             delta: self.delta,
             threads: self.threads,
-            exclude,
+            exclude: query.exclude.clone(),
             ..ScanOptions::default()
         };
-        let (result, mirrored) = if self.mirror {
-            let image = mirrored(&self.curves_of(&query_clip).slice(start..end));
-            let r = scan_mirrored(
-                &opened.index,
-                &query,
-                &MotionFeatures::new(&image, &params),
-                &scan_options,
-                &AtomicBool::new(false),
-                &NoSink,
-            )?;
-            (r.result, Some(r.mirrored))
-        } else {
-            let r = scan(
-                &opened.index,
-                &query,
-                &scan_options,
-                &AtomicBool::new(false),
-                &NoSink,
-            )?;
-            (r, None)
+        let started = Instant::now();
+        let cancel = AtomicBool::new(false);
+        let (result, mirrored) = match &query.image {
+            Some(image) => {
+                let r = scan_mirrored(
+                    &opened.index,
+                    &query.features,
+                    image,
+                    &scan_options,
+                    &cancel,
+                    &NoSink,
+                )?;
+                (r.result, Some(r.mirrored))
+            }
+            None => {
+                let r = scan(
+                    &opened.index,
+                    &query.features,
+                    &scan_options,
+                    &cancel,
+                    &NoSink,
+                )?;
+                (r, None)
+            }
         };
+        let scan_ms = started.elapsed().as_secs_f64() * 1e3;
         let code = if opened.failures.is_empty() {
             EXIT_OK
         } else {
             EXIT_SOME_FAILED
         };
-        let mut report = self.report_of(&opened, &result, [start, end]);
+        let mut report = self.report_of(opened, &result, query, params);
+        report.stats.open_ms = open_ms;
+        report.stats.scan_ms = scan_ms;
         if let Some(mirrored) = mirrored {
             for (m, from_mirror) in report.matches.iter_mut().zip(mirrored) {
                 m.mirrored = Some(from_mirror);
@@ -282,9 +353,14 @@ impl QueryCommand {
 
     /// The library: through the feature index when there is a cache (not with --heading, whose
     /// curves need the motions), else loaded afresh.
-    fn open(&self, options: &LoadOptions, params: IndexParams) -> Result<Opened, CliError> {
+    fn open(
+        &self,
+        library: &Path,
+        options: &LoadOptions,
+        params: IndexParams,
+    ) -> Result<Opened, CliError> {
         if let (Some(dir), false) = (self.cache.dir(), self.heading) {
-            let c = FeatureCache::new(dir).open(&self.library, options, params)?;
+            let c = FeatureCache::new(dir).open(library, options, params)?;
             if let Some(reason) = &c.report.rebuilt
                 && *reason != CacheError::Missing
             {
@@ -299,10 +375,13 @@ impl QueryCommand {
                     reused: c.report.reused,
                     parsed: c.report.parsed,
                     rebuilt: c.report.rebuilt.as_ref().map(ToString::to_string),
+                    file: None,
+                    file_bytes: None,
+                    motions_read: None,
                 }),
             });
         }
-        let library = Library::load(&self.library, options, &|_| {});
+        let library = Library::load(library, options, &|_| {});
         let curves: Vec<_> = library.clips.iter().map(|c| self.curves_of(c)).collect();
         Ok(Opened {
             index: SearchIndex::build(&curves, params)?,
@@ -317,8 +396,14 @@ impl QueryCommand {
         })
     }
 
-    /// The report of a finished scan.
-    fn report_of(&self, opened: &Opened, result: &ScanResult, frames: [usize; 2]) -> QueryReport {
+    /// The report of a finished scan (its times are set by the caller).
+    fn report_of(
+        &self,
+        opened: &Opened,
+        result: &ScanResult,
+        query: &Query,
+        params: IndexParams,
+    ) -> QueryReport {
         let matches = result
             .matches
             .iter()
@@ -334,11 +419,10 @@ impl QueryCommand {
                 })
             })
             .collect();
-        let params = self.params();
         QueryReport {
             query: QueryInfo {
-                file: self.query.display().to_string(),
-                frames,
+                file: query.name.clone(),
+                frames: query.frames,
             },
             params: ParamsInfo {
                 length: params.length,
@@ -364,6 +448,8 @@ impl QueryCommand {
                 abandoned: result.stats.abandoned,
                 pruning_power: result.stats.pruning_power,
                 elapsed_ms: result.stats.elapsed_ms,
+                open_ms: 0.0,
+                scan_ms: 0.0,
                 exact: result.exact,
                 failed_files: opened.failures.iter().map(|f| f.to_string()).collect(),
                 index: opened.index_info.clone(),
@@ -420,13 +506,15 @@ pub fn print(report: &QueryReport, json: bool, out: &mut dyn Write) -> std::io::
     let s = &report.stats;
     writeln!(
         out,
-        "{} motions · {} full cDTW · {} pruned by bounds · {} abandoned · pruning power {:.1}% · {:.2} ms",
+        "{} motions · {} full cDTW · {} pruned by bounds · {} abandoned · pruning power {:.1}% · {:.2} ms (open {:.1} ms, scan {:.1} ms)",
         s.motions,
         s.full_dtw,
         s.pruned_by_bound,
         s.abandoned,
         100.0 * s.pruning_power,
-        s.elapsed_ms
+        s.elapsed_ms,
+        s.open_ms,
+        s.scan_ms
     )?;
     for failure in &s.failed_files {
         writeln!(out, "failed: {failure}")?;

@@ -37,6 +37,9 @@ pub struct ScaleCommand {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Also save the generated library's index as DIR/index.arrow, for `query --index`.
+    #[arg(long, value_name = "DIR", conflicts_with = "takes")]
+    pub save_index: Option<PathBuf>,
     /// Benchmark the subsequence search instead: this many long takes of variants of DIR's
     /// clips at 30 fps, exact 1-NN of --queries fresh variants over every window.
     #[arg(long, value_name = "N")]
@@ -70,6 +73,7 @@ impl ScaleCommand {
             },
             bound: self.bound,
             cost: self.cost,
+            save_index: self.save_index.clone(),
             ..Default::default()
         };
         run(&self.dir, &config, &options, self.json, out)?;
@@ -131,6 +135,24 @@ pub fn table(r: &ScaleReport) -> String {
         "brute force        {} of {} answers agree; median {:.0} ms",
         r.agreed, r.checked, r.brute_force_ms.median
     ));
+    if let Some(s) = &r.saved_index {
+        lines.push(format!(
+            "saved index        {} ({}, written in {:.0} ms): {:.0} bytes per motion = {:.2} x the curves' {:.0}",
+            s.file.display(),
+            mib(s.bytes),
+            s.write_ms,
+            s.bytes_per_motion,
+            s.ratio,
+            s.curve_bytes_per_motion
+        ));
+        let columns: Vec<String> = s
+            .columns
+            .iter()
+            .filter(|(_, b)| *b > 0.0)
+            .map(|(name, b)| format!("{name} {b:.0}"))
+            .collect();
+        lines.push(format!("  bytes per motion {}", columns.join(", ")));
+    }
     lines.join("\n")
 }
 
@@ -234,6 +256,13 @@ pub fn run(
         print_json(out, &report)?;
     } else {
         writeln!(out, "{}", table(&report)).map_err(CliError::stdout)?;
+    }
+    if let (Some(error), Some(dir)) = (&report.save_error, &config.save_index) {
+        return Err(CliError::Io {
+            action: "save the index in",
+            path: dir.clone(),
+            source: std::io::Error::other(error.clone()),
+        });
     }
     if report.agreed != report.checked {
         return Err(CliError::usage(format!(

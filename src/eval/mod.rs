@@ -9,4 +9,5 @@ pub mod experiment;
 pub mod report;
 pub mod rotate;
 pub mod scale;
+pub mod scale_save;
 pub mod takes;

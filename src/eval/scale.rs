@@ -51,6 +51,8 @@ pub struct ScaleConfig {
     pub variants: VariantParams,
     pub bound: BoundMode,
     pub cost: CostMode,
+    /// Where to save the index (`DIR/index.arrow`), right after it is built.
+    pub save_index: Option<std::path::PathBuf>,
 }
 
 impl ScaleConfig {
@@ -77,6 +79,7 @@ impl Default for ScaleConfig {
             variants: VariantParams::default(),
             bound: BoundMode::Cascade,
             cost: CostMode::Paper,
+            save_index: None,
         }
     }
 }
@@ -143,6 +146,9 @@ pub struct ScaleReport {
     pub brute_force_ms: Times,
     pub checked: usize,
     pub agreed: usize,
+    /// With `save_index`: the file written, or why it could not be.
+    pub saved_index: Option<super::scale_save::SavedIndex>,
+    pub save_error: Option<String>,
 }
 
 /// Builds the index of `config.count` variants of `sources`, in parallel, each variant dropped
@@ -189,6 +195,14 @@ pub fn run(
     let index = build_index(sources, config)?;
     let build_ms = started.elapsed().as_secs_f64() * 1e3;
     let memory_after_build = memory();
+    let (mut saved_index, mut save_error) = (None, None);
+    if let Some(dir) = &config.save_index {
+        progress("saving the index");
+        match super::scale_save::save(&index, dir) {
+            Ok(saved) => saved_index = Some(saved),
+            Err(e) => save_error = Some(format!("{}: {e}", dir.display())),
+        }
+    }
     let mut curve_envelope_bytes = 0u64;
     let mut index_bytes = (std::mem::size_of::<MotionFeatures>() * index.motions.capacity()
         + index.first_pass().heap_bytes()) as u64;
@@ -266,5 +280,7 @@ pub fn run(
         brute_force_ms: Times::of(&brute),
         checked,
         agreed,
+        saved_index,
+        save_error,
     })
 }

@@ -3,6 +3,7 @@
 //! their errors. Rebuilding for new parameters reuses the resampled curves when m is unchanged.
 
 use super::bounds::LoweShape;
+use super::motions::Motions;
 use super::params::{IndexParams, SearchError};
 use crate::curve::BoneAngleCurves;
 use crate::curve::envelope::Envelope;
@@ -10,7 +11,7 @@ use crate::curve::geometry::Polyline;
 use crate::curve::simplify::{lowe, lowe_lower, lowe_upper, segment_errors};
 use rayon::prelude::*;
 
-pub use super::scan::first_pass::{FirstPass, SEGMENT, SUMMARY};
+pub use super::scan::first_pass::{FirstPass, SEGMENT, SUMMARY, first_pass_builds};
 
 /// One curve of one motion, ready to search.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -119,9 +120,11 @@ pub struct SearchIndex {
     pub params: IndexParams,
     pub curve_names: Vec<String>,
     /// Not to be changed once the index has been scanned: the first-pass table is derived from
-    /// them (build a new index with [`SearchIndex::from_motions`] instead).
-    pub motions: Vec<MotionFeatures>,
-    /// Built on the first scan (see [`SearchIndex::first_pass`]).
+    /// them (build a new index with [`SearchIndex::from_motions`] instead). In memory, or read
+    /// on demand from an index file ([`Motions::on_demand`]).
+    pub motions: Motions,
+    /// Built with the index, or read with it from an index file ([`SearchIndex::from_parts`]);
+    /// else on the first scan (see [`SearchIndex::first_pass`]).
     first_pass: std::sync::OnceLock<FirstPass>,
 }
 
@@ -141,18 +144,34 @@ impl SearchIndex {
         curve_names: Vec<String>,
         motions: Vec<MotionFeatures>,
     ) -> Self {
+        Self::from_parts(params, curve_names, motions.into(), None)
+    }
+
+    /// An index of motions (in memory or read on demand) with its first-pass table when there
+    /// is one already (read from an index file), so that no scan builds it.
+    pub fn from_parts(
+        params: IndexParams,
+        curve_names: Vec<String>,
+        motions: Motions,
+        first_pass: Option<FirstPass>,
+    ) -> Self {
         Self {
             params,
             curve_names,
             motions,
-            first_pass: std::sync::OnceLock::new(),
+            first_pass: first_pass.map_or_else(std::sync::OnceLock::new, std::sync::OnceLock::from),
         }
     }
 
-    /// The first-pass table, built on first use and kept.
+    /// The first-pass table, built on first use and kept (none is built when the index came
+    /// with one).
     pub fn first_pass(&self) -> &FirstPass {
         self.first_pass.get_or_init(|| {
-            FirstPass::new(&self.motions, self.curve_names.len(), self.params.length)
+            let (curves, length) = (self.curve_names.len(), self.params.length);
+            match self.motions.as_slice() {
+                Some(motions) => FirstPass::new(motions, curves, length),
+                None => FirstPass::new(&self.motions.to_vec(), curves, length),
+            }
         })
     }
 
@@ -187,9 +206,9 @@ impl SearchIndex {
         if params.length != self.params.length || curves.len() != self.motions.len() {
             return Self::build(curves, params);
         }
-        let motions = self
-            .motions
-            .par_iter()
+        let motions = (0..self.motions.len())
+            .into_par_iter()
+            .filter_map(|c| self.motions.get(c))
             .map(|m| MotionFeatures {
                 curves: m
                     .curves

@@ -5,11 +5,13 @@
 pub mod bounds;
 pub mod dtw;
 pub mod index;
+pub mod motions;
 pub mod params;
 pub mod scan;
 pub mod subseq;
 
 pub use index::{MotionFeatures, SearchIndex};
+pub use motions::{MotionSource, Motions};
 pub use params::{BoundMode, CostMode, IndexParams, SearchError};
 pub use scan::{
     Match, NoSink, QueryKind, ScanOptions, ScanResult, ScanSink, ScanStats, Stage, scan,

@@ -2,24 +2,35 @@
 //! features (SPEC §4–§6 at the working length), so a library reopens without parsing a file.
 //!
 //! One file per library in the user's cache directory (`XDG_CACHE_HOME/mocurve`, else
-//! `~/.cache/mocurve`, or a folder given), never in the data folder. Layout: the magic
-//! `MOCURVEX`, a format version (u32 LE), the payload length (u64 LE), a checksum of the
-//! payload (u64 LE, word-wise FNV-1a), then the payload in postcard. Entries are keyed by file path, size
-//! and modification time; the payload records the load options and index parameters that
-//! shaped it. A missing, corrupt, truncated or older-version file is reported and rebuilt; a
-//! changed or new clip is parsed again, a deleted one dropped. Writes go to a unique temporary
-//! file renamed over the old one, so a reader (or a second instance writing at the same time)
-//! sees either the old file or the new one, never a mix.
+//! `~/.cache/mocurve`, or a folder given), never in the data folder. The file is Apache Arrow
+//! IPC ([`columns`]: one row per motion, record batches of [`columns::BLOCK`] motions), so other
+//! tools read it (`bench/peers/read_index.py`); its schema metadata holds the format tag
+//! (`MOCURVEA-v0006`) and the header (library, load options, index parameters, curve names, the
+//! first-pass table's quantisation, the files that failed), its footer metadata a checksum per
+//! column block and one over every byte before the footer, and the curves at the working
+//! length a checksum per motion. The first-pass table is stored, built when the index is
+//! built. Entries are keyed by file path, size and modification time. A missing, corrupt,
+//! truncated or older-version file (the postcard files of versions up to 5 included) is
+//! reported and rebuilt; a changed or new clip is parsed again, a deleted one dropped. Writes
+//! go to a unique temporary file renamed over the old one, so a reader (or a second instance
+//! writing at the same time) sees either the old file or the new one, never a mix; a reader
+//! of a saved index ([`IndexFile`]) keeps its open file, so a rename leaves it reading the old.
 
+pub mod columns;
 mod format;
+pub mod layout;
 mod open;
+mod read;
 
-pub use format::{MAGIC, VERSION};
+pub use columns::{BLOCK, COLUMNS, Row};
+pub use format::{Header, LEGACY_MAGIC, MAGIC, VERSION, format_tag};
+pub use read::{IndexFile, IndexFileError};
 
 use crate::curve::BoneAngleCurves;
 use crate::library::{LoadFailure, LoadOptions};
 use crate::search::{IndexParams, MotionFeatures, SearchError, SearchIndex};
-use format::{Payload, decode, encode, fnv1a};
+use format::fnv1a;
+use read::Stored;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -32,8 +43,7 @@ pub struct Entry {
     pub frames: usize,
     pub frame_time_secs: f64,
     pub curves: BoneAngleCurves,
-    /// Features at `Payload::params` (None until built; moved into the index when an open
-    /// writes nothing).
+    /// Features at the index's parameters (None until built; moved into the index by an open).
     pub features: Option<MotionFeatures>,
 }
 
@@ -46,8 +56,8 @@ pub enum CacheError {
     Magic,
     #[error("index format version {found}, this mocurve reads {VERSION}")]
     Version { found: u32 },
-    #[error("index truncated: {found} bytes of {expected}")]
-    Truncated { found: usize, expected: usize },
+    #[error("index truncated: {found} bytes and no Arrow footer")]
+    Truncated { found: u64 },
     #[error("index checksum mismatch")]
     Checksum,
     #[error("index does not decode: {0}")]
@@ -139,34 +149,56 @@ impl FeatureCache {
         file.with_extension(format!("{key:016x}.idx"))
     }
 
-    fn read(&self, file: &Path) -> Result<Payload, CacheError> {
+    fn read(&self, file: &Path, params: &IndexParams) -> Result<Stored, CacheError> {
         match std::fs::read(file) {
-            Ok(bytes) => decode(&bytes),
+            Ok(bytes) => read::read_all(bytes, params),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(CacheError::Missing),
             Err(e) => Err(CacheError::Io(e.to_string())),
         }
     }
 
-    /// Writes `payload` atomically: a unique temporary file, then a rename over `file`.
-    fn write(&self, file: &Path, payload: &Payload) -> std::io::Result<()> {
+    /// Writes the index atomically: a unique temporary file, then a rename over `file`.
+    fn write(
+        &self,
+        file: &Path,
+        header: &Header,
+        rows: &[Row<'_>],
+        index: &SearchIndex,
+    ) -> std::io::Result<()> {
         std::fs::create_dir_all(&self.dir)?;
-        let bytes = encode(payload).map_err(std::io::Error::other)?;
-        let unique = format!(
-            "{}.{}.{:?}.tmp",
-            file.file_name()
-                .map(|n| n.to_string_lossy())
-                .unwrap_or_default(),
-            std::process::id(),
-            std::thread::current().id()
-        )
-        .replace(['(', ')'], "");
-        let tmp = self.dir.join(unique);
-        std::fs::write(&tmp, &bytes)?;
-        std::fs::rename(&tmp, file).inspect_err(|_| {
+        save_index(file, header, rows, index)
+    }
+}
+
+/// Writes an index file atomically (a unique temporary file beside `file`, then a rename over
+/// it): the rows (one per motion of `index`, in order), the header, the first-pass table.
+pub fn save_index(
+    file: &Path,
+    header: &Header,
+    rows: &[Row<'_>],
+    index: &SearchIndex,
+) -> std::io::Result<()> {
+    let dir = file.parent().unwrap_or(Path::new("."));
+    let unique = format!(
+        "{}.{}.{:?}.tmp",
+        file.file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default(),
+        std::process::id(),
+        std::thread::current().id()
+    )
+    .replace(['(', ')'], "");
+    let tmp = dir.join(unique);
+    let written = std::fs::File::create(&tmp)
+        .and_then(|out| columns::write(&out, header, rows, index).map_err(std::io::Error::other));
+    written
+        .and_then(|()| std::fs::rename(&tmp, file))
+        .inspect_err(|_| {
             let _ = std::fs::remove_file(&tmp);
         })
-    }
+}
 
+impl FeatureCache {
     /// Opens `library` (a folder or a file) through its index: reuses what is unchanged,
     /// parses the rest, builds the features at `params`, and stores the result when anything
     /// changed.

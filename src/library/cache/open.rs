@@ -3,10 +3,12 @@
 //! parse what must be parsed, in parallel; build the missing features; store the result when
 //! anything changed; read the labels.
 
-use super::format::Payload;
-use super::{CacheError, CachedLibrary, Entry, FeatureCache, OpenReport};
+use super::format::{Failed, Header};
+use super::read::Stored;
+use super::{CacheError, CachedLibrary, Entry, FeatureCache, OpenReport, Row};
 use crate::library::{LoadFailure, LoadOptions, load_clip, motion_files, read_labels};
 use crate::motion::LoadError;
+use crate::search::index::FirstPass;
 use crate::search::{IndexParams, MotionFeatures, SearchIndex};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -14,8 +16,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::UNIX_EPOCH;
 
-/// A file that did not load, with the size and time it had: (path, size, modified, error).
-type Failed = (PathBuf, u64, u64, LoadError);
+/// A stored first-pass table and the paths of its motions, in its order.
+type StoredTable = (Vec<PathBuf>, FirstPass);
 
 /// What to do with one file.
 enum Plan {
@@ -53,7 +55,7 @@ pub(super) fn open(
 ) -> CachedLibrary {
     let file = cache.file_for_options(library, options);
     let absolute = std::fs::canonicalize(library).unwrap_or_else(|_| library.to_path_buf());
-    let (mut rebuilt, old) = match stored(cache, &file, &absolute, options) {
+    let (mut rebuilt, old) = match stored(cache, &file, &absolute, options, &params) {
         Ok(p) => (None, Some(p)),
         Err(e) => (Some(e), None),
     };
@@ -61,32 +63,39 @@ pub(super) fn open(
         Ok(files) => files,
         Err(error) => return unreadable(library, error, params, rebuilt),
     };
-    let same_params = old.as_ref().is_some_and(|p| p.params == params);
-    let plans = plan(&files, old);
+    let same_params = old.as_ref().is_some_and(|p| p.header.params == params);
+    let (plans, table) = plan(&files, old);
     let (to_parse, dropped) = (plans.to_parse, plans.dropped);
     let mut loaded = carry_out(plans.plans, options, to_parse, progress);
     let features_built = build_features(&mut loaded.entries, &params, same_params);
     let changed = rebuilt.is_some() || to_parse > 0 || features_built > 0 || dropped > 0;
-    let index = index_of(&mut loaded.entries, params, changed);
+    // The stored first-pass table serves only the very motions it was built from, in order.
+    let table = table
+        .filter(|(paths, _)| !changed && paths.iter().eq(loaded.entries.iter().map(|e| &e.path)))
+        .map(|(_, t)| t);
+    let index = index_of(&mut loaded.entries, params, table);
     let mut written = false;
-    let mut entries = loaded.entries;
+    let entries = loaded.entries;
     if changed {
-        let payload = Payload {
+        let header = Header {
             library: absolute,
             options: options.clone(),
             params,
-            entries,
+            curve_names: index.curve_names.clone(),
+            origin: 0.0,
+            step: 0.0,
             failed: loaded.failed,
         };
-        match cache.write(&file, &payload) {
+        let rows: Vec<Row<'_>> = entries.iter().map(row_of).collect();
+        match cache.write(&file, &header, &rows, &index) {
             Ok(()) => written = true,
             Err(e) => {
                 rebuilt.get_or_insert(CacheError::Io(format!("{}: {e}", file.display())));
             }
         }
-        entries = payload.entries;
     }
-    let labels = labels_of(&entries);
+    let paths: Vec<PathBuf> = entries.iter().map(|e| e.path.clone()).collect();
+    let labels = labels_of_paths(&paths);
     CachedLibrary {
         entries,
         labels,
@@ -103,15 +112,29 @@ pub(super) fn open(
     }
 }
 
+/// An entry as a row of the index file.
+fn row_of(e: &Entry) -> Row<'_> {
+    Row {
+        path: &e.path,
+        size: e.size,
+        modified_ns: e.modified_ns,
+        frames: e.frames,
+        frame_time_secs: e.frame_time_secs,
+        label: None,
+        native: Some(&e.curves),
+    }
+}
+
 /// The stored index, if it is of this library (by absolute path) and these load options.
 fn stored(
     cache: &FeatureCache,
     file: &Path,
     absolute: &Path,
     options: &LoadOptions,
-) -> Result<Payload, CacheError> {
-    cache.read(file).and_then(|p| {
-        if p.library == absolute && p.options == *options {
+    params: &IndexParams,
+) -> Result<Stored, CacheError> {
+    cache.read(file, params).and_then(|p| {
+        if p.header.library == absolute && p.header.options == *options {
             Ok(p)
         } else {
             Err(CacheError::Stale)
@@ -158,14 +181,17 @@ fn stat(path: &Path) -> Option<(u64, u64)> {
 
 /// Plans every file: an entry or failure of the stored index is kept while the file's size and
 /// time are unchanged; everything else is parsed. Stored files no longer listed are dropped.
-fn plan(files: &[PathBuf], old: Option<Payload>) -> Plans {
+/// Also returns the stored first-pass table with the paths of the motions it was built from.
+fn plan(files: &[PathBuf], old: Option<Stored>) -> (Plans, Option<StoredTable>) {
     let mut by_path: HashMap<PathBuf, Entry> = HashMap::new();
     let mut failed_before: HashMap<PathBuf, (u64, u64, LoadError)> = HashMap::new();
+    let mut table = None;
     if let Some(p) = old {
+        table = Some((p.entries.iter().map(|e| e.path.clone()).collect(), p.table));
         for e in p.entries {
             by_path.insert(e.path.clone(), e);
         }
-        for (path, size, modified, error) in p.failed {
+        for (path, size, modified, error) in p.header.failed {
             failed_before.insert(path, (size, modified, error));
         }
     }
@@ -184,11 +210,12 @@ fn plan(files: &[PathBuf], old: Option<Payload>) -> Plans {
         .iter()
         .filter(|p| matches!(p, Plan::Parse(..)))
         .count();
-    Plans {
+    let plans = Plans {
         plans,
         to_parse,
         dropped: by_path.len() + failed_before.len(),
-    }
+    };
+    (plans, table)
 }
 
 /// Carries the plans out on all cores, parsing files (progress after each) and keeping order.
@@ -255,39 +282,36 @@ fn build_features(entries: &mut [Entry], params: &IndexParams, same_params: bool
     built
 }
 
-/// The search index of the entries. When the index is to be written (`keep`), the entries keep
-/// their features and the index gets a copy; otherwise the features move into the index and
-/// the entries keep only the curves.
-fn index_of(entries: &mut [Entry], params: IndexParams, keep: bool) -> SearchIndex {
+/// The search index of the entries: their features move into it (the entries keep only the
+/// curves), with the stored first-pass table when there is one for them (its curves in steps
+/// derived), else none yet (the write, which follows, builds it).
+fn index_of(entries: &mut [Entry], params: IndexParams, table: Option<FirstPass>) -> SearchIndex {
     let curve_names = entries
         .first()
         .map(|e| e.curves.names().to_vec())
         .unwrap_or_default();
-    let motions: Vec<MotionFeatures> = if keep {
-        entries
-            .iter()
-            .map(|e| e.features.clone().unwrap_or_default())
-            .collect()
-    } else {
-        entries
-            .iter_mut()
-            .map(|e| e.features.take().unwrap_or_default())
-            .collect()
-    };
-    SearchIndex::from_motions(params, curve_names, motions)
+    let motions: Vec<MotionFeatures> = entries
+        .iter_mut()
+        .map(|e| e.features.take().unwrap_or_default())
+        .collect();
+    let table = table.map(|mut t| {
+        t.derive_values(&motions);
+        t
+    });
+    SearchIndex::from_parts(params, curve_names, motions.into(), table)
 }
 
-/// The label of each entry, from the labels.csv beside it (read fresh at every open).
-fn labels_of(entries: &[Entry]) -> Vec<Option<String>> {
+/// The label of each file, from the labels.csv beside it (read fresh at every open).
+pub(super) fn labels_of_paths(paths: &[PathBuf]) -> Vec<Option<String>> {
     let mut label_maps: HashMap<PathBuf, HashMap<String, String>> = HashMap::new();
-    entries
+    paths
         .iter()
-        .map(|e| {
-            let folder = e.path.parent().unwrap_or(Path::new("")).to_path_buf();
+        .map(|path| {
+            let folder = path.parent().unwrap_or(Path::new("")).to_path_buf();
             let map = label_maps
                 .entry(folder.clone())
                 .or_insert_with(|| read_labels(&folder));
-            let name = e.path.file_name()?.to_string_lossy().to_string();
+            let name = path.file_name()?.to_string_lossy().to_string();
             map.get(&name).cloned()
         })
         .collect()

@@ -45,6 +45,15 @@ pub struct FirstPass {
     pub step: f64,
 }
 
+/// First-pass tables built by [`FirstPass::new`] in this process (a saved index brings its own,
+/// so a query against it builds none; tests count them).
+static BUILDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many first-pass tables this process has built.
+pub fn first_pass_builds() -> usize {
+    BUILDS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Steps of a quantised table: the lowest value and a power of two that spans the values in
 /// fewer than 65,000 steps (None when a value is not finite).
 fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
@@ -128,6 +137,7 @@ struct Row<'a> {
 
 impl FirstPass {
     pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
+        BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let segments = length.div_ceil(SEGMENT);
         let summary_segments = length.div_ceil(SUMMARY);
         let n = motions.len();
@@ -184,6 +194,34 @@ impl FirstPass {
             },
         );
         pass
+    }
+
+    /// Fills [`FirstPass::values`] from the motions' curves as [`FirstPass::new`] does, for a
+    /// table read from an index file (which stores no copy of the curves in steps: they are
+    /// derived in one pass, and the rest of the table is not rebuilt).
+    pub fn derive_values(&mut self, motions: &[MotionFeatures]) {
+        let (curves, length) = (self.curves, self.length);
+        self.values = vec![0; motions.len() * curves * length];
+        if self.step == 0.0 {
+            return;
+        }
+        let steps = Steps {
+            origin: self.origin,
+            per_step: 1.0 / self.step,
+        };
+        let rows = self.values.par_chunks_mut(curves.max(1) * length.max(1));
+        rows.zip(motions).for_each(|(row, motion)| {
+            for (k, curve) in motion.curves.iter().enumerate().take(curves) {
+                if curve.values.len() != length {
+                    continue;
+                }
+                if let Some(out) = row.get_mut(k * length..(k + 1) * length) {
+                    for (o, &x) in out.iter_mut().zip(&curve.values) {
+                        *o = steps.of(x, false);
+                    }
+                }
+            }
+        });
     }
 
     /// For values that do not fit in steps: only LB_Kim's ends (the rest bounds nothing).
@@ -577,7 +615,7 @@ mod tests {
     #[test]
     fn values_that_do_not_fit_keep_only_lb_kims_ends() {
         let (index, _) = index(5, 16, 1.0, 0.0);
-        let mut motions = index.motions.clone();
+        let mut motions = index.motions.to_vec();
         motions[3].curves[1].values[4] = f64::INFINITY;
         let index = SearchIndex::from_motions(index.params, index.curve_names.clone(), motions);
         let pass = index.first_pass();
