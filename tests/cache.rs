@@ -6,7 +6,7 @@
 
 mod common;
 
-use mocurve::library::cache::{CacheError, FeatureCache, VERSION};
+use mocurve::library::cache::{CacheError, FeatureCache};
 use mocurve::library::{Library, LoadOptions};
 use mocurve::search::{IndexParams, SearchIndex};
 use std::path::Path;
@@ -73,65 +73,7 @@ fn a_warm_open_reuses_everything_and_equals_a_fresh_load() {
     assert_eq!(moved.index.params, other);
 }
 
-#[test]
-fn a_damaged_index_is_detected_and_rebuilt() {
-    let data = tempfile::tempdir().unwrap();
-    let cache_dir = tempfile::tempdir().unwrap();
-    common::write_demo_files(data.path(), &SOME);
-    let cache = FeatureCache::new(cache_dir.path());
-    let params = IndexParams::default();
-    let good = cache
-        .open(data.path(), &LoadOptions::default(), params)
-        .unwrap();
-    let file = cache.file_for(data.path());
-    let intact = std::fs::read(&file).unwrap();
-    type Damage = (&'static str, fn(&mut Vec<u8>), fn(&CacheError) -> bool);
-    let damages: [Damage; 5] = [
-        (
-            "flipped byte",
-            |b| {
-                let at = b.len() / 2;
-                b[at] ^= 0x5a;
-            },
-            |e| *e == CacheError::Checksum,
-        ),
-        (
-            "truncated",
-            |b| b.truncate(b.len() * 2 / 3),
-            |e| matches!(e, CacheError::Truncated { .. }),
-        ),
-        (
-            "older version",
-            |b| b[8..12].copy_from_slice(&(VERSION - 1).to_le_bytes()),
-            |e| *e == CacheError::Version { found: VERSION - 1 },
-        ),
-        (
-            "not an index",
-            |b| b[..8].copy_from_slice(b"GARBAGE!"),
-            |e| *e == CacheError::Magic,
-        ),
-        ("empty", |b| b.clear(), |e| *e == CacheError::Magic),
-    ];
-    for (what, damage, expected) in damages {
-        let mut bytes = intact.clone();
-        damage(&mut bytes);
-        std::fs::write(&file, &bytes).unwrap();
-        let opened = cache
-            .open(data.path(), &LoadOptions::default(), params)
-            .unwrap();
-        let reason = opened.report.rebuilt.clone().expect(what);
-        assert!(expected(&reason), "{what}: {reason}");
-        assert_eq!(opened.report.parsed, 4, "{what}: every clip parsed again");
-        assert_eq!(opened.index, good.index, "{what}");
-        let again = cache
-            .open(data.path(), &LoadOptions::default(), params)
-            .unwrap();
-        assert_eq!(
-            again.report.rebuilt, None,
-            "{what}: the rebuilt index is good"
-        );
-    }
-}
+// A damaged, truncated, older or foreign index file: tests/index_arrow.rs.
 
 #[test]
 fn changed_new_deleted_and_broken_clips_are_picked_up() {

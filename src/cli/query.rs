@@ -165,6 +165,8 @@ pub struct StatsInfo {
     pub open_ms: f64,
     /// The scan alone (reading on demand the curves it visits, with --index), wall time.
     pub scan_ms: f64,
+    /// First-pass tables this process built (0 when the index brought its own).
+    pub first_pass_builds: usize,
     pub exact: bool,
     pub failed_files: Vec<String>,
     /// What the feature index did: null without one.
@@ -450,6 +452,7 @@ impl QueryCommand {
                 elapsed_ms: result.stats.elapsed_ms,
                 open_ms: 0.0,
                 scan_ms: 0.0,
+                first_pass_builds: crate::search::index::first_pass_builds(),
                 exact: result.exact,
                 failed_files: opened.failures.iter().map(|f| f.to_string()).collect(),
                 index: opened.index_info.clone(),

@@ -26,12 +26,25 @@ impl Envelope {
         envelope
     }
 
-    /// Recomputes in place, reusing the buffers.
+    /// Recomputes in place, reusing the buffers: by blocks (van Herk / Gil-Werman, a few
+    /// branch-free passes) unless a value is NaN, where the deques keep their ordering rules.
     pub fn rebuild(&mut self, curve: &[f64], radius: usize) {
-        let m = curve.len();
         self.radius = radius;
         self.upper.clear();
         self.lower.clear();
+        if curve.iter().any(|v| v.is_nan()) {
+            self.rebuild_by_deques(curve, radius);
+            return;
+        }
+        let larger = |a: f64, b: f64| if a >= b { a } else { b };
+        let smaller = |a: f64, b: f64| if a <= b { a } else { b };
+        by_blocks(curve, radius, f64::NEG_INFINITY, larger, &mut self.upper);
+        by_blocks(curve, radius, f64::INFINITY, smaller, &mut self.lower);
+    }
+
+    /// [`Envelope::rebuild`] with monotonic deques (streaming min/max).
+    fn rebuild_by_deques(&mut self, curve: &[f64], radius: usize) {
+        let m = curve.len();
         self.upper.reserve(m);
         self.lower.reserve(m);
         let mut maxq: VecDeque<usize> = VecDeque::with_capacity(2 * radius + 2);
@@ -74,6 +87,46 @@ impl Envelope {
     }
 }
 
+/// The best (by `better`) of every window [i - r, i + r] of `curve` (clipped), into `out`: the
+/// curve padded with `pad` by r on both sides, cut into blocks of 2r + 1, the running best from
+/// each block's start and from its end; a window spans at most two blocks.
+fn by_blocks(
+    curve: &[f64],
+    radius: usize,
+    pad: f64,
+    better: impl Fn(f64, f64) -> f64 + Copy,
+    out: &mut Vec<f64>,
+) {
+    let m = curve.len();
+    if m == 0 {
+        return;
+    }
+    let r = radius.min(m);
+    let w = 2 * r + 1;
+    let padded: Vec<f64> = std::iter::repeat_n(pad, r)
+        .chain(curve.iter().copied())
+        .chain(std::iter::repeat_n(pad, r))
+        .collect();
+    let mut from_start = padded.clone();
+    for block in from_start.chunks_mut(w) {
+        for j in 1..block.len() {
+            block[j] = better(block[j - 1], block[j]);
+        }
+    }
+    let mut from_end = padded;
+    for block in from_end.chunks_mut(w) {
+        for j in (0..block.len() - 1).rev() {
+            block[j] = better(block[j + 1], block[j]);
+        }
+    }
+    out.extend(
+        from_end[..m]
+            .iter()
+            .zip(&from_start[w - 1..])
+            .map(|(&a, &b)| better(a, b)),
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +149,30 @@ mod tests {
             }
         }
         assert!(Envelope::new(&[], 3).is_empty());
+    }
+
+    #[test]
+    fn the_blocks_and_the_deques_agree() {
+        let mut state = 7u64;
+        for m in [1, 2, 3, 17, 128, 301] {
+            let curve: Vec<f64> = (0..m)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    // Ties on purpose: few distinct values.
+                    ((state >> 33) % 23) as f64 - 5.0
+                })
+                .collect();
+            for r in [0, 1, 4, 25, m, 3 * m] {
+                let blocks = Envelope::new(&curve, r);
+                let mut deques = Envelope::default();
+                deques.rebuild_by_deques(&curve, r);
+                assert_eq!(blocks.upper, deques.upper, "m={m} r={r}");
+                assert_eq!(blocks.lower, deques.lower, "m={m} r={r}");
+            }
+        }
+        let with_nan = Envelope::new(&[1.0, f64::NAN, 3.0], 1);
+        assert_eq!(with_nan.len(), 3);
     }
 }

@@ -238,6 +238,12 @@ impl Layout {
     /// Reads the layout of the index file behind `source`: its start, tail, footer, header and
     /// every batch's message (not the data).
     pub fn read(source: &dyn Positional) -> Result<Self, CacheError> {
+        Self::read_checked(source, None)
+    }
+
+    /// [`Layout::read`]; with the whole file in `whole`, every byte before the footer is
+    /// checked against its checksum before any batch message is parsed.
+    pub fn read_checked(source: &dyn Positional, whole: Option<&[u8]>) -> Result<Self, CacheError> {
         let footer_bytes = footer_bytes(source)?;
         let footer = arrow_ipc::root_as_footer(&footer_bytes).map_err(decode_error)?;
         let schema = footer.schema().ok_or_else(|| decode_error("no schema"))?;
@@ -260,6 +266,9 @@ impl Layout {
         let block_checksums: Vec<Vec<u64>> =
             serde_json::from_str(json(KEY_BLOCKS)?).map_err(decode_error)?;
         let body: [u64; 2] = serde_json::from_str(json(KEY_BODY)?).map_err(decode_error)?;
+        if let Some(bytes) = whole {
+            check_body(bytes, body)?;
+        }
         let mut batches = Vec::new();
         let mut rows = 0;
         for block in footer.recordBatches().iter().flatten() {
@@ -280,15 +289,6 @@ impl Layout {
             body,
             rows,
         })
-    }
-
-    /// Checks every byte before the footer against its checksum.
-    pub fn check_body(&self, bytes: &[u8]) -> Result<(), CacheError> {
-        let len = usize::try_from(self.body[0]).unwrap_or(usize::MAX);
-        match bytes.get(..len) {
-            Some(body) if Checksum::of(body) == self.body[1] => Ok(()),
-            _ => Err(CacheError::Checksum),
-        }
     }
 
     /// The data buffers of column `column` of batch `batch`, read and checked.
@@ -338,14 +338,31 @@ impl Layout {
     }
 }
 
+/// Checks every byte before the footer against `body` ([length, checksum]).
+fn check_body(bytes: &[u8], body: [u64; 2]) -> Result<(), CacheError> {
+    let len = usize::try_from(body[0]).unwrap_or(usize::MAX);
+    match bytes.get(..len) {
+        Some(b) if Checksum::of(b) == body[1] => Ok(()),
+        _ => Err(CacheError::Checksum),
+    }
+}
+
 /// Little-endian values of a buffer.
-pub fn values<T, const N: usize>(bytes: &[u8], from: fn([u8; N]) -> T) -> Vec<T> {
-    bytes
-        .chunks_exact(N)
-        .map(|c| {
-            let mut a = [0u8; N];
-            a.copy_from_slice(c);
-            from(a)
-        })
-        .collect()
+pub fn values<T, const N: usize>(bytes: &[u8], from: impl Fn([u8; N]) -> T) -> Vec<T> {
+    let mut out = Vec::with_capacity(bytes.len() / N);
+    extend_values(&mut out, bytes, from);
+    out
+}
+
+/// Appends the little-endian values of a buffer to `out`.
+pub fn extend_values<T, const N: usize>(
+    out: &mut Vec<T>,
+    bytes: &[u8],
+    from: impl Fn([u8; N]) -> T,
+) {
+    out.extend(bytes.chunks_exact(N).map(|c| {
+        let mut a = [0u8; N];
+        a.copy_from_slice(c);
+        from(a)
+    }));
 }

@@ -4,7 +4,7 @@
 
 use super::columns::{BLOCK, ENDS, NATIVE, PATH, VALUES, VALUES_CHECKSUM};
 use super::format::{Checksum, Header};
-use super::layout::{FileSource, Layout, Positional, values};
+use super::layout::{FileSource, Layout, Positional, extend_values, values};
 use super::{CacheError, Entry};
 use crate::curve::BoneAngleCurves;
 use crate::search::index::{CurveFeatures, FirstPass, SEGMENT, SUMMARY};
@@ -145,11 +145,18 @@ fn table(layout: &Layout, source: &dyn Positional) -> Result<FirstPass, CacheErr
             "table widths do not match the header".into(),
         ));
     }
+    let n = layout.rows;
+    pass.ends.reserve(n * 2 * curves);
     for b in 0..layout.batches.len() {
+        // A fixed-size column has one data buffer.
         let block = |c: usize| -> Result<Vec<u8>, CacheError> {
-            Ok(layout.read_block(source, b, c)?.concat())
+            Ok(layout
+                .read_block(source, b, c)?
+                .into_iter()
+                .next()
+                .unwrap_or_default())
         };
-        pass.ends.extend(values(&block(ENDS)?, f64::from_le_bytes));
+        extend_values(&mut pass.ends, &block(ENDS)?, f64::from_le_bytes);
         let parts = [
             &mut pass.mean,
             &mut pass.upper,
@@ -159,10 +166,9 @@ fn table(layout: &Layout, source: &dyn Positional) -> Result<FirstPass, CacheErr
             &mut pass.summary_lower,
         ];
         for (k, part) in parts.into_iter().enumerate() {
-            part.extend(values(&block(ENDS + 1 + k)?, u16::from_le_bytes));
+            extend_values(part, &block(ENDS + 1 + k)?, u16::from_le_bytes);
         }
     }
-    let n = layout.rows;
     let expected = [
         (pass.ends.len(), 2 * curves),
         (pass.mean.len(), curves * pass.segments),
@@ -222,7 +228,7 @@ fn rows_at_length(
     let width = layout.widths.get(VALUES).copied().unwrap_or(0).max(1);
     let mut out = Vec::with_capacity(layout.rows);
     for b in 0..layout.batches.len() {
-        let block = layout.read_block(source, b, VALUES)?.concat();
+        let block = layout.read_block(source, b, VALUES)?.concat(); // one buffer
         for row in block.chunks_exact(8 * width) {
             let sum = checksums.get(out.len());
             if sum != Some(&Checksum::of(row)) {
@@ -237,8 +243,7 @@ fn rows_at_length(
 /// Decodes a whole index file in memory; every byte is checked. The features are derived from
 /// the stored curves when the file's parameters are `params` (else left to be built).
 pub(super) fn read_all(bytes: Vec<u8>, params: &IndexParams) -> Result<Stored, CacheError> {
-    let layout = Layout::read(&bytes)?;
-    layout.check_body(&bytes)?;
+    let layout = Layout::read_checked(&bytes, Some(&bytes))?;
     let ids = Identity::read(&layout, &bytes)?;
     let natives = natives(&layout, &bytes)?;
     let at_length = rows_at_length(&layout, &bytes, &ids.values_checksums)?;
