@@ -63,7 +63,10 @@ fn a_damaged_index_is_detected_and_rebuilt() {
         ),
         (
             "flipped byte in the first record batch's data",
-            |b| b[b.len() / 5] ^= 0x01,
+            |b| {
+                let at = b.len() / 5;
+                b[at] ^= 0x01;
+            },
             |e| *e == CacheError::Checksum,
         ),
         (
