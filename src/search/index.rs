@@ -11,7 +11,8 @@ use crate::curve::geometry::Polyline;
 use crate::curve::simplify::{lowe, lowe_lower, lowe_upper, segment_errors};
 use rayon::prelude::*;
 
-pub use super::scan::first_pass::{FirstPass, SEGMENT, SUMMARY, first_pass_builds};
+pub use super::scan::first_pass::{FirstPass, SEGMENT, SUMMARY};
+pub use super::scan::first_pass_stored::first_pass_builds;
 
 /// One curve of one motion, ready to search.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]

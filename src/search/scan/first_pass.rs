@@ -45,15 +45,6 @@ pub struct FirstPass {
     pub step: f64,
 }
 
-/// First-pass tables built by [`FirstPass::new`] in this process (a saved index brings its own,
-/// so a query against it builds none; tests count them).
-static BUILDS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-
-/// How many first-pass tables this process has built.
-pub fn first_pass_builds() -> usize {
-    BUILDS.load(std::sync::atomic::Ordering::Relaxed)
-}
-
 /// Steps of a quantised table: the lowest value and a power of two that spans the values in
 /// fewer than 65,000 steps (None when a value is not finite).
 fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
@@ -90,14 +81,14 @@ fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
 /// Values to steps above `origin`, rounded outwards past the rounding error of the means and
 /// of the conversion.
 #[derive(Clone, Copy)]
-struct Steps {
-    origin: f64,
+pub(super) struct Steps {
+    pub(super) origin: f64,
     /// The inverse of a power of two: multiplying by it is exact.
-    per_step: f64,
+    pub(super) per_step: f64,
 }
 
 impl Steps {
-    fn of(&self, x: f64, up: bool) -> u16 {
+    pub(super) fn of(&self, x: f64, up: bool) -> u16 {
         let t = (x - self.origin) * self.per_step;
         let margin = 1e-6 + steps_error(x, self.origin, self.per_step);
         // Casts truncate (and saturate): the floor of a non-negative number, without a call
@@ -137,7 +128,7 @@ struct Row<'a> {
 
 impl FirstPass {
     pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
-        BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        super::first_pass_stored::count_build();
         let segments = length.div_ceil(SEGMENT);
         let summary_segments = length.div_ceil(SUMMARY);
         let n = motions.len();
@@ -194,34 +185,6 @@ impl FirstPass {
             },
         );
         pass
-    }
-
-    /// Fills [`FirstPass::values`] from the motions' curves as [`FirstPass::new`] does, for a
-    /// table read from an index file (which stores no copy of the curves in steps: they are
-    /// derived in one pass, and the rest of the table is not rebuilt).
-    pub fn derive_values(&mut self, motions: &[MotionFeatures]) {
-        let (curves, length) = (self.curves, self.length);
-        self.values = vec![0; motions.len() * curves * length];
-        if self.step == 0.0 {
-            return;
-        }
-        let steps = Steps {
-            origin: self.origin,
-            per_step: 1.0 / self.step,
-        };
-        let rows = self.values.par_chunks_mut(curves.max(1) * length.max(1));
-        rows.zip(motions).for_each(|(row, motion)| {
-            for (k, curve) in motion.curves.iter().enumerate().take(curves) {
-                if curve.values.len() != length {
-                    continue;
-                }
-                if let Some(out) = row.get_mut(k * length..(k + 1) * length) {
-                    for (o, &x) in out.iter_mut().zip(&curve.values) {
-                        *o = steps.of(x, false);
-                    }
-                }
-            }
-        });
     }
 
     /// For values that do not fit in steps: only LB_Kim's ends (the rest bounds nothing).

@@ -14,6 +14,7 @@
 mod best;
 mod brute;
 pub(super) mod first_pass;
+pub(super) mod first_pass_stored;
 pub mod mirror;
 mod ordered;
 mod sequential;
