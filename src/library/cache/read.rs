@@ -23,16 +23,20 @@ pub(super) fn features_of(row: &[f64], params: &IndexParams) -> MotionFeatures {
     }
 }
 
-/// The curves and envelopes of one motion, without the simplifications (which only the
-/// LB_Keogh_Lowe modes read, and which cost most of the features' time).
-fn curves_and_envelopes(row: &[f64], params: &IndexParams) -> MotionFeatures {
+/// The curves and envelopes of one motion from its row's little-endian bytes, without the
+/// simplifications (which only the LB_Keogh_Lowe modes read, and which cost most of the
+/// features' time).
+fn curves_and_envelopes(row: &[u8], params: &IndexParams) -> MotionFeatures {
     MotionFeatures {
         curves: row
-            .chunks(params.length.max(1))
-            .map(|v| CurveFeatures {
-                values: v.to_vec(),
-                envelope: crate::curve::envelope::Envelope::new(v, params.band()),
-                lowe: Default::default(),
+            .chunks(8 * params.length.max(1))
+            .map(|bytes| {
+                let v = values(bytes, f64::from_le_bytes);
+                CurveFeatures {
+                    envelope: crate::curve::envelope::Envelope::new(&v, params.band()),
+                    values: v,
+                    lowe: Default::default(),
+                }
             })
             .collect(),
     }
@@ -324,9 +328,8 @@ impl OnDemand {
         if self.checksums.get(c) != Some(&Checksum::of(&row)) {
             return Err(CacheError::Checksum);
         }
-        let row = values(&row, f64::from_le_bytes);
         Ok(if self.simplified {
-            features_of(&row, &self.params)
+            features_of(&values(&row, f64::from_le_bytes), &self.params)
         } else {
             curves_and_envelopes(&row, &self.params)
         })
