@@ -85,9 +85,11 @@ def main():
     for bound, q, r, wall, rss in rows:
         s = r["stats"]
         m = r["matches"][0]
+        read = (s.get("index") or {}).get("motions_read")
         print(f"{bound:<8} {str(q):<40} open {s['open_ms']:7.1f} ms  scan {s['scan_ms']:7.2f} ms"
               f"  wall {wall:5.2f} s  peak {rss:7.1f} MiB  first-pass builds "
-              f"{s['first_pass_builds']}  -> {os.path.basename(m['file'])} {m['distance']:.2f}")
+              f"{s['first_pass_builds']}  motions read {read}"
+              f"  -> {os.path.basename(m['file'])} {m['distance']:.2f}")
     for bound in ["cascade", "none"]:
         sel = [row for row in rows if row[0] == bound]
         med = lambda f: statistics.median(f(row) for row in sel)
