@@ -81,14 +81,14 @@ fn quantisation(motions: &[MotionFeatures]) -> Option<(f64, f64)> {
 /// Values to steps above `origin`, rounded outwards past the rounding error of the means and
 /// of the conversion.
 #[derive(Clone, Copy)]
-struct Steps {
-    origin: f64,
+pub(super) struct Steps {
+    pub(super) origin: f64,
     /// The inverse of a power of two: multiplying by it is exact.
-    per_step: f64,
+    pub(super) per_step: f64,
 }
 
 impl Steps {
-    fn of(&self, x: f64, up: bool) -> u16 {
+    pub(super) fn of(&self, x: f64, up: bool) -> u16 {
         let t = (x - self.origin) * self.per_step;
         let margin = 1e-6 + steps_error(x, self.origin, self.per_step);
         // Casts truncate (and saturate): the floor of a non-negative number, without a call
@@ -128,6 +128,7 @@ struct Row<'a> {
 
 impl FirstPass {
     pub fn new(motions: &[MotionFeatures], curves: usize, length: usize) -> Self {
+        super::first_pass_stored::count_build();
         let segments = length.div_ceil(SEGMENT);
         let summary_segments = length.div_ceil(SUMMARY);
         let n = motions.len();
@@ -577,7 +578,7 @@ mod tests {
     #[test]
     fn values_that_do_not_fit_keep_only_lb_kims_ends() {
         let (index, _) = index(5, 16, 1.0, 0.0);
-        let mut motions = index.motions.clone();
+        let mut motions = index.motions.to_vec();
         motions[3].curves[1].values[4] = f64::INFINITY;
         let index = SearchIndex::from_motions(index.params, index.curve_names.clone(), motions);
         let pass = index.first_pass();
