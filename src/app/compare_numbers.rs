@@ -80,6 +80,7 @@ fn scan_bounds(ui: &Ui, comparison: &Comparison, bound: BoundMode) -> Arc<ScanBo
         key.query.motion,
         key.query.frames,
         key.candidate,
+        key.candidate_frames,
         p.length,
         [p.epsilon, p.sigma_curve, p.sigma_envelope].map(f64::to_bits),
         format!("{:?} {bound:?}", key.cost),
@@ -186,11 +187,14 @@ pub fn numbers_grid(
     ui: &mut Ui,
     comparison: &Comparison,
     k: usize,
-    results: &Results,
+    results: Option<&Results>,
 ) -> Option<usize> {
-    let bound = results.settings.bound;
+    // A window of a take: the subsequence search's bounds are the cascade's.
+    let bound = results.map_or(BoundMode::Cascade, |r| r.settings.bound);
     let scan = scan_bounds(ui, comparison, bound);
-    notes(ui, comparison, results, &scan);
+    if let Some(results) = results {
+        notes(ui, comparison, results, &scan);
+    }
     let mut clicked = None;
     // Folded at first in a small window, so the plots show.
     let roomy = ui.ctx().content_rect().height() >= 800.0;

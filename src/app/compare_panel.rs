@@ -13,14 +13,19 @@ use super::compare_plots::{ComparePlots, PathContext, QueryTime};
 use super::comparison::{CompareJob, Comparison, ComparisonKey, aligned_frame};
 use super::motion_panel::Player;
 use super::skeleton_view::Camera;
-use super::{Loaded, Results};
+use super::{Loaded, QuerySpec, Results};
 use egui::Ui;
 use std::sync::Arc;
 
 /// What the comparison view draws from.
 pub struct CompareContext<'a> {
     pub library: &'a Loaded,
-    pub results: &'a Results,
+    /// The ranked list the match came from (None: a window found in the takes view).
+    pub results: Option<&'a Results>,
+    /// The query compared.
+    pub query: QuerySpec,
+    /// What the view says of a window found in the takes view (its find's distance).
+    pub note: Option<String>,
     /// The comparison the current match and parameters ask for (None: the parameters are not
     /// valid).
     pub key: Option<ComparisonKey>,
@@ -137,10 +142,9 @@ impl ComparePanel {
             }
         };
         let clips = &cx.library.clips;
-        let (Some(query_clip), Some(match_clip)) = (
-            clips.clip(cx.results.query.motion),
-            clips.clip(key.candidate),
-        ) else {
+        let (Some(query_clip), Some(match_clip)) =
+            (clips.clip(cx.query.motion), clips.clip(key.candidate))
+        else {
             ui.label("The query's or the match's file no longer parses.");
             return;
         };
@@ -149,12 +153,24 @@ impl ComparePanel {
             .unwrap_or(comparison.largest)
             .min(comparison.curves.len().saturating_sub(1));
         // Wrapped, so a long pair of names does not widen the plots below past the view.
-        let title = format!(
-            "Query {} against {}",
-            query_clip.file_name(),
-            match_clip.file_name()
-        );
+        let title = match key.candidate_frames {
+            Some((fa, fb)) => format!(
+                "Query {} frames {}–{} against {} frames {fa}–{fb}",
+                query_clip.file_name(),
+                key.query.frames.0,
+                key.query.frames.1,
+                match_clip.file_name()
+            ),
+            None => format!(
+                "Query {} against {}",
+                query_clip.file_name(),
+                match_clip.file_name()
+            ),
+        };
         ui.add(egui::Label::new(egui::RichText::new(title).strong()).wrap());
+        if let Some(note) = &cx.note {
+            ui.add(egui::Label::new(note.as_str()).wrap());
+        }
         if let Some(clicked) = numbers_grid(ui, &comparison, k, cx.results) {
             self.curve = Some(clicked);
         }
@@ -173,13 +189,8 @@ impl ComparePanel {
         let (a, b) = key.query.frames;
         let span = b.saturating_sub(a).max(1);
         let local = cx.player.frame.clamp(a, a + span - 1) - a;
-        let other = aligned_frame(
-            &curve.path,
-            local,
-            span,
-            match_clip.motion.frame_count(),
-            key.params.length,
-        );
+        let (ca, cb) = key.candidate_range(match_clip.motion.frame_count());
+        let other = ca + aligned_frame(&curve.path, local, span, cb - ca, key.params.length);
         let path = PathContext {
             key: &key,
             query: &query_clip,

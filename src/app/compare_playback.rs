@@ -51,13 +51,8 @@ pub fn show(
     transport(ui, player, &span);
     let span_len = b.saturating_sub(a).max(1);
     let local = player.frame.clamp(a, a + span_len - 1) - a;
-    let other = aligned_frame(
-        &curve.path,
-        local,
-        span_len,
-        clips.candidate.motion.frame_count(),
-        m,
-    );
+    let (ca, cb) = key.candidate_range(clips.candidate.motion.frame_count());
+    let other = ca + aligned_frame(&curve.path, local, span_len, cb - ca, m);
     let mut chosen = layout(ui.ctx());
     ui.horizontal_wrapped(|ui| {
         ui.selectable_value(&mut chosen, Layout::SideBySide, "side by side");

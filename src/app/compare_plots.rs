@@ -154,7 +154,12 @@ impl ComparePlots {
         .on_hover_text("Each cell pairs a query sample with a match sample (SPEC §3)");
         ui.horizontal(|ui| self.path_view.controls(ui, HINT));
         let frames = PathFrames::new(cx);
-        let content = plot_style::content_id((cx.key.candidate, cx.key.query.frames, frames.m));
+        let content = plot_style::content_id((
+            cx.key.candidate,
+            cx.key.candidate_frames,
+            cx.key.query.frames,
+            frames.m,
+        ));
         let view = &mut self.path_view;
         let band = cx.key.params.band();
         let response = PlotView::configure(Plot::new("alignment plot"))
@@ -307,6 +312,8 @@ fn sample_hover(axis: &TimeAxis, pos: &HoverPosition<'_>) -> Option<String> {
 struct PathFrames {
     m: usize,
     first: f64,
+    /// The candidate's first frame compared.
+    first_match: f64,
     per_query_sample: f64,
     per_match_sample: f64,
     query_time: f64,
@@ -318,11 +325,13 @@ impl PathFrames {
         let m = cx.key.params.length;
         let (a, b) = cx.key.query.frames;
         let last = m.saturating_sub(1).max(1) as f64;
+        let (ca, cb) = cx.key.candidate_range(cx.candidate.motion.frame_count());
         Self {
             m,
             first: a as f64,
             per_query_sample: b.saturating_sub(a).saturating_sub(1) as f64 / last,
-            per_match_sample: cx.candidate.motion.frame_count().saturating_sub(1) as f64 / last,
+            first_match: ca as f64,
+            per_match_sample: (cb - ca).saturating_sub(1) as f64 / last,
             query_time: cx.query.motion.frame_time_secs,
             match_time: cx.candidate.motion.frame_time_secs,
         }
@@ -331,7 +340,7 @@ impl PathFrames {
     fn cell(&self, i: usize, j: usize) -> PlotPoint {
         PlotPoint::new(
             self.first + i as f64 * self.per_query_sample,
-            j as f64 * self.per_match_sample,
+            self.first_match + j as f64 * self.per_match_sample,
         )
     }
 

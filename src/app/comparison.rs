@@ -22,8 +22,19 @@ pub struct ComparisonKey {
     pub curves: Arc<Vec<BoneAngleCurves>>,
     pub query: QuerySpec,
     pub candidate: usize,
+    /// The candidate's frames compared (end exclusive): a window of a take found by the
+    /// takes view; None for the whole motion.
+    pub candidate_frames: Option<(usize, usize)>,
     pub params: IndexParams,
     pub cost: CostMode,
+}
+
+impl ComparisonKey {
+    /// The candidate's frames compared, of a motion of `frames` frames (end exclusive).
+    pub fn candidate_range(&self, frames: usize) -> (usize, usize) {
+        let (a, b) = self.candidate_frames.unwrap_or((0, frames));
+        (a.min(frames), b.min(frames).max(a.min(frames)))
+    }
 }
 
 impl PartialEq for ComparisonKey {
@@ -31,6 +42,7 @@ impl PartialEq for ComparisonKey {
         Arc::ptr_eq(&self.curves, &other.curves)
             && self.query == other.query
             && self.candidate == other.candidate
+            && self.candidate_frames == other.candidate_frames
             && self.params == other.params
             && self.cost == other.cost
     }
@@ -185,7 +197,9 @@ impl Comparison {
         let (a, b) = (q.frames.0.min(query.len()), q.frames.1.min(query.len()));
         let m = key.params.length;
         let query = query.slice(a..b).resampled(m);
-        let candidate = key.curves.get(key.candidate)?.resampled(m);
+        let candidate = key.curves.get(key.candidate)?;
+        let (ca, cb) = key.candidate_range(candidate.len());
+        let candidate = candidate.slice(ca..cb).resampled(m);
         let mut curves = Vec::with_capacity(query.curve_count());
         for k in 0..query.curve_count() {
             if cancel.load(Ordering::Relaxed) {

@@ -15,11 +15,12 @@ impl Explorer {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let (enter, escape, open) = ctx.input(|i| {
+        let (enter, escape, open, find) = ctx.input(|i| {
             (
                 i.key_pressed(egui::Key::Enter),
                 i.key_pressed(egui::Key::Escape),
                 i.modifiers.command && i.key_pressed(egui::Key::O),
+                i.modifiers.command && i.key_pressed(egui::Key::F),
             )
         });
         self.viewer_keys(ctx);
@@ -32,6 +33,10 @@ impl Explorer {
         }
         if escape {
             self.cancel_query();
+            self.finder.cancel();
+        }
+        if find {
+            self.find_in_takes();
         }
         if open {
             self.dialog = Some(DialogRequest::OpenFolder);
@@ -75,6 +80,9 @@ impl Explorer {
         if self.search.is_busy() {
             doing.push("searching");
         }
+        if self.finder.is_busy() {
+            doing.push("finding in the takes");
+        }
         if self.view == View::Comparison
             && self
                 .compare_panel
@@ -102,9 +110,12 @@ impl Explorer {
             self.results_arrived();
         }
         self.announce_search(&ctx);
+        let now = ctx.input(|i| i.time);
+        if self.finder.update(self.library.as_ref(), now, &ctx) {
+            self.find_arrived();
+        }
         self.keyboard(&ctx);
         self.dropped_files(&ctx);
-        let now = ctx.input(|i| i.time);
         self.play(&ctx);
         self.top_bar(ui);
         // Side panels at most a fifth and a third of the window, so the centre keeps nearly
@@ -130,11 +141,14 @@ impl Explorer {
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut self.view, View::Motion, "Motion");
                 ui.selectable_value(&mut self.view, View::Comparison, "Comparison");
+                ui.selectable_value(&mut self.view, View::Takes, "Takes")
+                    .on_hover_text("The query found inside every take (Find in takes, Ctrl+F)");
             });
             ui.separator();
             match self.view {
                 View::Motion => self.motion_view(ui),
                 View::Comparison => self.comparison_view(ui),
+                View::Takes => self.takes_view(ui, now),
             }
         });
         self.rig_window(&ctx);
@@ -244,12 +258,18 @@ impl Explorer {
             player: &mut self.player,
             camera: &mut self.camera,
         };
-        if self.motion_panel.ui(ui, cx) == Some(MotionAction::UseAsQuery) {
-            self.set_query_from_selection();
+        match self.motion_panel.ui(ui, cx) {
+            Some(MotionAction::UseAsQuery) => self.set_query_from_selection(),
+            Some(MotionAction::FindInTakes) => self.find_in_takes(),
+            None => {}
         }
     }
 
     fn comparison_view(&mut self, ui: &mut egui::Ui) {
+        if let Some(w) = self.compare_window.clone() {
+            self.window_comparison_view(ui, &w);
+            return;
+        }
         if self.compare_with.is_none() {
             ui.label("Run a query and click a match to compare it with the query.");
             return;
@@ -268,7 +288,9 @@ impl Explorer {
         }
         let cx = CompareContext {
             library,
-            results,
+            results: Some(results),
+            query: results.query,
+            note: None,
             key,
             player: &mut self.player,
             camera: &mut self.camera,

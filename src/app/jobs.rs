@@ -327,9 +327,21 @@ pub struct QueryJob {
     job: Job<QueryDone>,
 }
 
-struct Sink {
+/// The scan's progress into a job's counters, waking the UI every 16 steps.
+pub struct Sink {
     progress: Arc<Progress>,
     wake: Arc<dyn Fn() + Send + Sync>,
+}
+
+impl Sink {
+    pub fn new(progress: Arc<Progress>, wake: Arc<dyn Fn() + Send + Sync>) -> Self {
+        Self { progress, wake }
+    }
+
+    /// The counters it writes.
+    pub fn counters(&self) -> &Progress {
+        &self.progress
+    }
 }
 
 impl ScanSink for Sink {
@@ -382,7 +394,7 @@ pub fn search_threads() -> usize {
 
 /// The pool the queries' parallel work (index builds, the scan's first pass) runs in:
 /// [`search_threads`] threads, made once.
-fn search_pool() -> Option<&'static rayon::ThreadPool> {
+pub fn search_pool() -> Option<&'static rayon::ThreadPool> {
     static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
     POOL.get_or_init(|| {
         rayon::ThreadPoolBuilder::new()

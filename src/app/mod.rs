@@ -38,6 +38,12 @@ pub mod rig_panel;
 pub mod script;
 mod shell;
 pub mod skeleton_view;
+pub mod takes_find;
+pub mod takes_job;
+pub mod takes_panel;
+pub mod takes_plot;
+pub mod takes_timeline;
+mod takes_view;
 pub mod transport;
 pub mod units;
 
@@ -94,6 +100,24 @@ pub enum DialogRequest {
 pub enum View {
     Motion,
     Comparison,
+    /// The takes: the query found inside every take ([`takes_panel`]).
+    Takes,
+}
+
+/// A window found in the takes view, compared with its query.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowCompare {
+    pub query: QuerySpec,
+    /// The take (a motion of the library) and its file frames (end exclusive).
+    pub take: usize,
+    pub frames: (usize, usize),
+    /// The query's frames at the working rate: the comparison's working length.
+    pub length: usize,
+    pub epsilon: f64,
+    pub cost: crate::search::CostMode,
+    pub fps: f64,
+    pub rank: usize,
+    pub distance: f64,
 }
 
 /// The explorer: the state its panels share, and the panels.
@@ -126,6 +150,11 @@ pub struct Explorer {
     performance: performance::FrameTimes,
     /// View › Rig hierarchy, the mapping the library is read with, the BVH export asked for.
     rig: rig_panel::Rig,
+    /// The takes view's find, its panel, and the window the comparison shows (None: a match
+    /// of the ranked list).
+    finder: takes_find::Finder,
+    takes_panel: takes_panel::TakesPanel,
+    compare_window: Option<WindowCompare>,
 }
 
 /// Reading the state (tests and the shell).
@@ -213,6 +242,26 @@ impl Explorer {
         self.compare_panel.plots()
     }
 
+    /// The takes view's find (its settings, query and answer).
+    pub fn finder(&self) -> &takes_find::Finder {
+        &self.finder
+    }
+
+    /// The takes view's find settings, changed without the find re-running.
+    pub fn find_settings_mut(&mut self) -> &mut takes_job::FindSettings {
+        &mut self.finder.settings
+    }
+
+    /// The window of a take the comparison shows, if it shows one.
+    pub fn compare_window(&self) -> Option<&WindowCompare> {
+        self.compare_window.as_ref()
+    }
+
+    /// The takes view's take plot as last drawn.
+    pub fn take_plot_transform(&self) -> Option<&egui_plot::PlotTransform> {
+        self.takes_panel.plot_transform()
+    }
+
     /// The status line.
     pub fn status(&self) -> &str {
         &self.status
@@ -248,6 +297,7 @@ impl Explorer {
         self.pending_open.is_some()
             || self.load_job.is_some()
             || self.search.is_busy()
+            || self.finder.is_busy()
             || (self.view == View::Comparison
                 && self
                     .compare_panel
@@ -264,6 +314,9 @@ impl Explorer {
     /// What the comparison of the query with the chosen match depends on (None: nothing to
     /// compare, or parameters that are not valid).
     fn comparison_key(&self) -> Option<ComparisonKey> {
+        if let Some(w) = &self.compare_window {
+            return self.window_key(w);
+        }
         let (library, results) = (self.library.as_ref()?, self.search.results()?);
         let candidate = self.compare_with?;
         library.curves.get(results.query.motion)?;
@@ -273,6 +326,7 @@ impl Explorer {
             curves: std::sync::Arc::clone(&library.curves),
             query: results.query,
             candidate,
+            candidate_frames: None,
             params: self.settings.params,
             cost: self.settings.cost,
         })
@@ -305,6 +359,9 @@ impl Explorer {
             announced_search: 0,
             performance: performance::FrameTimes::default(),
             rig: rig_panel::Rig::default(),
+            finder: takes_find::Finder::default(),
+            takes_panel: takes_panel::TakesPanel::default(),
+            compare_window: None,
         }
     }
 
@@ -371,6 +428,9 @@ impl Explorer {
         self.camera.new_clip();
         self.motion_panel.new_motion(None);
         self.compare_with = None;
+        self.compare_window = None;
+        self.finder.reset();
+        self.takes_panel = takes_panel::TakesPanel::default();
         // The feature index's search index serves the first query when nothing changed since.
         self.search.reset(cached_index);
         self.view = View::Motion;
@@ -435,6 +495,7 @@ impl Explorer {
     /// Compares the query with motion `motion` in the comparison view.
     pub fn compare(&mut self, motion: usize) {
         self.compare_with = Some(motion);
+        self.compare_window = None;
         self.compare_panel.pick_curve_automatically();
         self.view = View::Comparison;
         self.camera.new_clip();

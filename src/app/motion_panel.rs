@@ -88,6 +88,8 @@ pub struct MotionContext<'a> {
 pub enum MotionAction {
     /// Make the motion (its selected frames, if any) the query and run it.
     UseAsQuery,
+    /// Find the motion (its selected frames or loop range, if any) inside every take.
+    FindInTakes,
 }
 
 /// The motion view: which curves show, the envelope's curve, the selected frames.
@@ -166,6 +168,16 @@ impl MotionPanel {
                 .clicked()
             {
                 action = Some(MotionAction::UseAsQuery);
+            }
+            if ui
+                .button("Find in takes")
+                .on_hover_text(
+                    "Where, in every take of the library, the selected frames (or the loop \
+                     range, or the whole motion) happen (Ctrl+F)",
+                )
+                .clicked()
+            {
+                action = Some(MotionAction::FindInTakes);
             }
         });
         // The skeleton's square leaves room for the curve toggles beside it.

@@ -12,6 +12,17 @@ impl Explorer {
     /// What the player plays: the motion shown, or in the comparison the query's frames.
     fn playback_span(&self) -> Option<Span> {
         let library = self.library.as_ref()?;
+        let window_query = self.compare_window.as_ref().map(|w| w.query);
+        if self.view == View::Comparison
+            && let Some(q) = window_query
+        {
+            let info = library.clips.info(q.motion)?;
+            return Some(Span {
+                frames: info.frames,
+                frame_time: info.frame_time_secs,
+                range: q.frames.0..q.frames.1,
+            });
+        }
         if self.view == View::Comparison
             && let Some(results) = self.search.results()
         {

@@ -491,7 +491,7 @@ impl FindCommand {
 }
 
 /// The working frame nearest to file frame `frame`.
-fn working_frame(timing: &Timing, frame: usize) -> usize {
+pub fn working_frame(timing: &Timing, frame: usize) -> usize {
     if timing.frames < 2 || timing.working_frames < 2 {
         return 0;
     }
@@ -501,7 +501,7 @@ fn working_frame(timing: &Timing, frame: usize) -> usize {
 
 /// The label of the segment that overlaps file frames [start, end) most, and the frames it
 /// overlaps.
-fn most_overlapped(segments: &[Segment], start: usize, end: usize) -> Option<(String, usize)> {
+pub fn most_overlapped(segments: &[Segment], start: usize, end: usize) -> Option<(String, usize)> {
     segments
         .iter()
         .map(|s| (s.end.min(end).saturating_sub(s.start.max(start)), s))

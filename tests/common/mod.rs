@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 #[cfg(feature = "gui")]
 pub mod storage;
+pub mod takes;
 #[cfg(feature = "gui")]
 pub mod ui;
 
