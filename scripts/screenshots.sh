@@ -7,6 +7,7 @@
 # it, from the embedded demo library. Xvfb is installed with apt-get when missing.
 #
 #   scripts/screenshots.sh            # all images
+#   scripts/screenshots.sh takes      # only screenshots/takes.png
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -64,10 +65,12 @@ else
   PUNCH=kick_normal_001.bvh
 fi
 
+ONLY="${1:-}"
 mkdir -p "$OUT"
 shot() {
   local name="$1"
   shift
+  if [ -n "$ONLY" ] && [ "$ONLY" != "$name" ]; then return; fi
   echo "screenshots/$name.png"
   "$BIN" "$@" --no-cache --window-size "$SIZE" --screenshot "$OUT/$name.png"
   # A palette of 256 colours halves the file and looks the same (ImageMagick, when there).
@@ -87,4 +90,12 @@ shot comparison "${OPEN[@]}" --query "$WALK"
 shot matches "${OPEN[@]}" --query "$WAVE" --query-frames 10..90 --view motion
 # Parameters tuned: a wide envelope (epsilon 0.5) on a punch, compared with its first match.
 shot parameters "${OPEN[@]}" --query "$PUNCH" --epsilon 0.5
+# The takes view: bandai1 dealt into 12 long takes (17.7 minutes, scripts/make_takes.py), a
+# guide gesture of take 1 found in all of them, its five nearest places.
+if [ -d "$MOCURVE_DATA/bandai1" ] && command -v python3 >/dev/null 2>&1; then
+  TAKES="$(mktemp -d)"
+  python3 scripts/make_takes.py "$BANDAI" "$TAKES" --takes 12 >/dev/null
+  shot takes --open "$TAKES" --query take_01.bvh --query-frames 899..1019 --view takes --find-k 5
+  rm -rf "$TAKES"
+fi
 ls -l "$OUT"

@@ -59,10 +59,12 @@ fn gui(args: &GuiArgs) -> anyhow::Result<u8> {
         view: args.view.map(|v| match v {
             StartView::Motion => mocurve::app::View::Motion,
             StartView::Comparison => mocurve::app::View::Comparison,
+            StartView::Takes => mocurve::app::View::Takes,
         }),
         screenshot: args.screenshot.clone(),
         size: args.window_size.map(|(w, h)| [w as f32, h as f32]),
         epsilon: args.epsilon,
+        find_k: args.find_k,
     };
     mocurve::app::run(options).context("the explorer failed")?;
     Ok(mocurve::cli::EXIT_OK)

@@ -249,11 +249,11 @@ fn the_matches_appear_as_spans_in_their_takes_in_rank_order_as_the_engine_finds_
         .collect();
     eprintln!("takes view, query {QUERY}: top 5 labels {by_label:?}");
     mask_timings(&mut harness);
-    // The temporary folder's name, in the library panel.
+    // The temporary folder's name, in the library panel (a fixed width: its letters vary).
     let folder = dir.path().display().to_string();
     let rects: Vec<egui::Rect> = harness
         .query_all_by_label_contains(&folder)
-        .map(|n| n.rect())
+        .map(|n| egui::Rect::from_min_size(n.rect().min, egui::vec2(300.0, n.rect().height())))
         .collect();
     for rect in rects {
         harness.mask(rect);

@@ -79,6 +79,10 @@ impl Script {
                     self.failed = Some(message.clone());
                     return ScriptState::Failed(message);
                 }
+                // The takes view: the same query found inside every take as well.
+                if self.view == Some(View::Takes) {
+                    explorer.find_the_query_in_takes();
+                }
             }
             Stage::Querying => {
                 self.stage = Stage::Comparing;

@@ -80,6 +80,8 @@ pub struct RunOptions {
     pub size: Option<[f32; 2]>,
     /// The envelope width parameter to start with (None: the saved one).
     pub epsilon: Option<f64>,
+    /// The takes view's k to start with (None: `find`'s default).
+    pub find_k: Option<usize>,
 }
 
 impl Shell {
@@ -241,6 +243,9 @@ impl Shell {
         let source = super::folders::start_sources(paths, &settings);
         let mut explorer = Explorer::new(source, settings);
         explorer.set_cache(options.cache_dir.map(FeatureCache::new));
+        if let Some(k) = options.find_k {
+            explorer.find_settings_mut().k = k.max(1);
+        }
         let scripted = options.query.is_some() || options.view.is_some();
         let resize = options.size;
         let screenshot = options.screenshot.map(|path| Screenshot {

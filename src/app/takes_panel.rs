@@ -48,6 +48,8 @@ pub struct TakesPanel {
     pub shown_take: Option<usize>,
     sort: (Column, bool),
     only_matched: bool,
+    /// A take the timeline scrolls to at its next draw.
+    pub reveal: Option<usize>,
     plot: TakePlot,
 }
 
@@ -114,6 +116,7 @@ impl TakesPanel {
             answer,
             selected: self.selected,
             only_matched: self.only_matched,
+            reveal: self.reveal.take(),
         };
         let (clicked, bar) = takes_timeline::show(ui, &timeline);
         if let Some(take) = bar {
@@ -156,6 +159,7 @@ impl TakesPanel {
                             let row = format!("#{}", m.rank);
                             if ui.selectable_label(self.selected == Some(i), row).clicked() {
                                 clicked = Some(i);
+                                self.reveal = Some(m.take);
                             }
                             ui.label(name(m));
                             ui.label(format!(
@@ -333,12 +337,16 @@ fn summary(ui: &mut Ui, answer: &FindAnswer) {
     } else {
         "cancelled: not exact"
     };
+    let places = match answer.matches.len() {
+        1 => "1 place".to_string(),
+        n => format!("{n} places"),
+    };
     ui.horizontal_wrapped(|ui| {
         ui.label(format!(
-            "{} places in {} takes · {} windows of {} frames at {} fps · {} pruned by bounds · \
+            "{places} in {} take{} · {} windows of {} frames at {} fps · {} pruned by bounds · \
              {} abandoned · {} full cDTW · {exact}",
-            answer.matches.len(),
             takes.len(),
+            if takes.len() == 1 { "" } else { "s" },
             s.windows,
             answer.n,
             answer.settings.fps,

@@ -9,8 +9,16 @@ use super::plot_style::{self, PlotView, Role, TimeAxis};
 use super::skeleton_view::curve_color;
 use super::takes_job::FindAnswer;
 use super::takes_timeline::rank_color;
+use crate::cli::find::working_frame;
 use egui::{PointerButton, Ui};
-use egui_plot::{AxisHints, Line, Plot, PlotPoint, PlotPoints, PlotTransform, Span};
+use egui_plot::{AxisHints, Line, Plot, PlotPoint, PlotPoints, PlotTransform, Span, Text, VLine};
+
+/// Segments drawn at the most (a take of thousands would hide its curves).
+const MAX_SEGMENTS: usize = 400;
+
+fn ui_gray() -> egui::Color32 {
+    egui::Color32::from_gray(150)
+}
 
 const HINT: &str = "wheel: zoom time · drag: pan · Ctrl+wheel: zoom both axes";
 
@@ -61,6 +69,11 @@ impl TakePlot {
             .map_or(1000.0, |t| t.frame().width())
             .max(50.0) as usize;
         let names = answer.takes.curves.first().map(|c| c.names().to_vec());
+        // Plot units per point of width, as last drawn: labels closer than their width skip.
+        let per_point = self
+            .view
+            .transform()
+            .map_or(w as f64 / 1000.0, |t| t.dvalue_dpos()[0].abs());
         let content = plot_style::content_id((take, w, answer.n, answer.settings.fps.to_bits()));
         let view = &mut self.view;
         let height = (ui.ctx().content_rect().height() * 0.3).clamp(160.0, 360.0);
@@ -101,12 +114,37 @@ impl TakePlot {
                         .border_width(if chosen { 2.0 } else { 1.0 });
                     plot.add(span);
                 }
-                for (k, values) in curves.curves.iter().enumerate() {
+                let lines: Vec<Vec<PlotPoint>> = curves
+                    .curves
+                    .iter()
+                    .map(|values| decimate(values, visible, points))
+                    .collect();
+                let top = lines.iter().flatten().map(|p| p.y).fold(f64::MIN, f64::max);
+                // The segments of segments.csv: where each starts, and its label.
+                let segments = takes.segments.get(take).map_or(&[][..], Vec::as_slice);
+                let gray = ui_gray();
+                let mut free_from = f64::MIN;
+                for seg in segments.iter().take(MAX_SEGMENTS) {
+                    let x = working_frame(timing, seg.start) as f64;
+                    plot.add(VLine::new("segments", x).color(gray).width(0.5));
+                    if x < free_from {
+                        continue;
+                    }
+                    free_from = x + (seg.label.chars().count() as f64 * 6.0 + 8.0) * per_point;
+                    plot.add(
+                        Text::new(
+                            "segments",
+                            PlotPoint::new(x, top),
+                            egui::RichText::new(&seg.label).small().color(gray),
+                        )
+                        .anchor(egui::Align2::LEFT_BOTTOM),
+                    );
+                }
+                for (k, line) in lines.into_iter().enumerate() {
                     let name = names
                         .as_ref()
                         .and_then(|n| n.get(k).cloned())
                         .unwrap_or_else(|| format!("curve {k}"));
-                    let line = decimate(values, visible, points);
                     plot.add(
                         Line::new(name, PlotPoints::Owned(line))
                             .color(curve_color(k))

@@ -16,6 +16,8 @@ pub struct Timeline<'a> {
     pub selected: Option<usize>,
     /// Only the takes that hold a place.
     pub only_matched: bool,
+    /// A take to scroll to (once: a new answer's nearest, a row clicked in the list).
+    pub reveal: Option<usize>,
 }
 
 /// The colour of rank `rank` (1 the nearest): hues a golden angle apart, so neighbours differ.
@@ -49,8 +51,16 @@ pub fn show(ui: &mut Ui, t: &Timeline<'_>) -> (Option<usize>, Option<usize>) {
         .max(1e-3);
     let (mut clicked, mut bar) = (None, None);
     let height = (ui.ctx().content_rect().height() * 0.3).clamp(120.0, 360.0);
-    egui::ScrollArea::vertical()
-        .id_salt("takes timeline")
+    let mut area = egui::ScrollArea::vertical();
+    if let Some(row) = t
+        .reveal
+        .and_then(|take| rows.iter().position(|&r| r == take))
+    {
+        // The row in the middle of the view (show_rows spaces rows by the item spacing).
+        let pitch = ROW + ui.spacing().item_spacing.y;
+        area = area.vertical_scroll_offset((row as f32 * pitch - height / 2.0).max(0.0));
+    }
+    area.id_salt("takes timeline")
         .max_height(height)
         .auto_shrink([false, true])
         .show_rows(ui, ROW, rows.len(), |ui, range| {

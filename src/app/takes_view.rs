@@ -41,6 +41,15 @@ impl Explorer {
         self.view = View::Takes;
     }
 
+    /// Finds the ranked list's query (as `--query` set it) in every take.
+    pub fn find_the_query_in_takes(&mut self) {
+        if let Some(query) = self.search.query {
+            self.finder.query = Some(query);
+            self.finder.run();
+            self.takes_panel.new_answer();
+        }
+    }
+
     /// Compares the find's query with its match `i` (rank i + 1) in the comparison view and
     /// plays it from the window's start.
     pub fn open_window_match(&mut self, i: usize) {
@@ -97,9 +106,11 @@ impl Explorer {
         if let Some(a) = self.finder.answer() {
             // The nearest place is the current window until another is clicked.
             self.takes_panel.selected = (!a.matches.is_empty()).then_some(0);
+            self.takes_panel.reveal = a.matches.first().map(|m| m.take);
+            let n = a.matches.len();
             self.status = format!(
-                "{} places in the takes in {:.1} ms",
-                a.matches.len(),
+                "{n} place{} found in the takes in {:.1} ms",
+                if n == 1 { "" } else { "s" },
                 a.result.stats.elapsed_ms
             );
         }
@@ -134,8 +145,9 @@ impl Explorer {
         };
         let band = crate::search::params::band_radius(w.epsilon, w.length);
         let note = format!(
-            "Match {} of the takes view, at distance {:.1}: cDTW summed over the curves at {} \
-             fps ({} frames, band {band}, cost {}), as here — the cDTW total below.",
+            "Match {} of the takes view, at distance {:.1}: the sum over the curves of cDTW at \
+             {} fps ({} frames, band {band}, cost {}), as compared here (the cDTW total in the \
+             table).",
             w.rank,
             w.distance,
             w.fps,

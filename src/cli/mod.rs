@@ -124,6 +124,9 @@ pub struct GuiArgs {
     /// Start with this envelope width (epsilon, a fraction of the working length).
     #[arg(long, value_name = "E")]
     pub epsilon: Option<f64>,
+    /// How many places the takes view finds (its k; default 1, as `find`'s).
+    #[arg(long, value_name = "K")]
+    pub find_k: Option<usize>,
     #[command(flatten)]
     pub cache: CacheArgs,
 }
@@ -133,6 +136,8 @@ pub struct GuiArgs {
 pub enum StartView {
     Motion,
     Comparison,
+    /// The takes view: with --query, the query found in every take (Find in takes).
+    Takes,
 }
 
 /// Parses `WxH` (pixels, each 100..=8192).
