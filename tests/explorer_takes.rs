@@ -342,5 +342,17 @@ fn the_loop_range_with_ctrl_f_is_the_query_and_its_own_place_is_left_out() {
             "the query's own place was reported: {m:?}"
         );
     }
-    assert_eq!(spans(&harness).len(), 4);
+    // At 1000 x 700 every span lies in the centre, left of the query panel.
+    let panel = harness
+        .get_by_role_and_label(Role::Button, "Run query")
+        .rect()
+        .left();
+    let shown = spans(&harness);
+    assert_eq!(shown.len(), 4);
+    for (label, rect) in &shown {
+        assert!(
+            rect.left() >= 0.0 && rect.right() <= panel,
+            "{label}: {rect:?} past {panel}"
+        );
+    }
 }

@@ -159,7 +159,8 @@ impl MotionPanel {
         let frames = clip.motion.frame_count();
         cx.player.frame = cx.player.frame.min(frames.saturating_sub(1));
         let mut action = None;
-        ui.horizontal(|ui| {
+        // Wrapped: a narrow centre (an 800 x 600 window) keeps its width.
+        ui.horizontal_wrapped(|ui| {
             ui.strong(format!("Motion: {}", clip.file_name()));
             ui.label(clip.label.as_deref().unwrap_or("no label"));
             if ui
