@@ -356,3 +356,61 @@ fn the_loop_range_with_ctrl_f_is_the_query_and_its_own_place_is_left_out() {
         );
     }
 }
+
+#[test]
+fn a_new_find_replaces_a_running_one_and_a_range_find_keeps_within_its_delta() {
+    let Some(dir) = takes_folder() else { return };
+    let mut harness = harness_at(Source::Path(dir.path().to_path_buf()), [1500.0, 950.0]);
+    select(&mut harness, QUERY);
+    harness
+        .get_by_role_and_label(Role::Button, "Find in takes")
+        .click();
+    // The first find starts; a second one (every place within delta 14) is asked while it runs.
+    harness.run_steps(2);
+    let settings = harness.state_mut().find_settings_mut();
+    settings.range = true;
+    settings.delta = 14.0;
+    harness
+        .get_by_role_and_label(Role::Button, "Find in takes")
+        .click();
+    settle(&mut harness);
+    let answer = harness.state().finder().answer().unwrap().clone();
+    assert!(answer.settings.range, "the answer is the second find's");
+    let q = motion_index(&harness, QUERY);
+    let frames = harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(q)
+        .unwrap()
+        .frames;
+    let library = Library::load(dir.path(), &LoadOptions::default(), &|_| {});
+    let takes: Vec<_> = library
+        .clips
+        .iter()
+        .map(|c| take_of(c, &c.curves, 30.0).0)
+        .collect();
+    let query = take_of(&library.clips[q], &library.clips[q].curves, 30.0).0;
+    let options = FindOptions {
+        kind: QueryKind::Range,
+        delta: 14.0,
+        occurrence: Some(Occurrence { take: q, start: 0 }),
+        ..FindOptions::default()
+    };
+    let expected = subseq::find(
+        &query.curves,
+        &takes,
+        &options,
+        &AtomicBool::new(false),
+        &NoSink,
+    )
+    .unwrap();
+    let got: Vec<(usize, usize)> = answer.matches.iter().map(|m| (m.take, m.start)).collect();
+    let want: Vec<(usize, usize)> = expected.matches.iter().map(|m| (m.take, m.start)).collect();
+    assert_eq!(got, want);
+    assert!(!got.is_empty());
+    let threshold = 14.0 * frames as f64 * 10.0;
+    assert!(answer.matches.iter().all(|m| m.distance <= threshold));
+    assert_eq!(spans(&harness).len(), got.len());
+}

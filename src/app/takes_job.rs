@@ -316,6 +316,10 @@ fn search(
         occurrence: Some(occurrence),
         threads: search_threads(),
     };
+    // The bar shows how many windows there are before the search's first report.
+    let windows = takes.takes.iter().map(|t| t.windows(n)).sum();
+    sink.counters().total.store(windows, Ordering::Relaxed);
+    sink.counters().done.store(0, Ordering::Relaxed);
     let result =
         subseq::find(&curves, &takes.takes, &options, cancel, sink).map_err(|e| e.to_string())?;
     let matches = result

@@ -108,11 +108,13 @@ impl Explorer {
             self.takes_panel.selected = (!a.matches.is_empty()).then_some(0);
             self.takes_panel.reveal = a.matches.first().map(|m| m.take);
             let n = a.matches.len();
-            self.status = format!(
-                "{n} place{} found in the takes in {:.1} ms",
-                if n == 1 { "" } else { "s" },
-                a.result.stats.elapsed_ms
-            );
+            let places = format!("{n} place{}", if n == 1 { "" } else { "s" });
+            let ms = a.result.stats.elapsed_ms;
+            self.status = if a.result.exact {
+                format!("{places} found in the takes in {ms:.1} ms")
+            } else {
+                format!("Find cancelled after {ms:.1} ms: the {places} found so far are not exact")
+            };
         }
     }
 
