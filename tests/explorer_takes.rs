@@ -78,7 +78,7 @@ fn engine(
     dir: &std::path::Path,
     query: &str,
     frames: (usize, usize),
-    k: usize,
+    kind: QueryKind,
 ) -> (Library, Vec<WindowMatch>) {
     let library = Library::load(dir, &LoadOptions::default(), &|_| {});
     let takes: Vec<_> = library
@@ -94,7 +94,9 @@ fn engine(
     let clip = &library.clips[q];
     let (curves, _) = take_of(clip, &clip.curves.slice(frames.0..frames.1), 30.0);
     let options = FindOptions {
-        kind: QueryKind::Nearest(k),
+        kind,
+        // For range queries.
+        delta: 14.0,
         occurrence: Some(Occurrence {
             take: q,
             start: frames.0,
@@ -111,6 +113,19 @@ fn engine(
     )
     .unwrap();
     (library, result.matches)
+}
+
+/// The query clip's frames.
+fn query_frames(harness: &Harness<'static, Explorer>) -> usize {
+    let q = motion_index(harness, QUERY);
+    harness
+        .state()
+        .library()
+        .unwrap()
+        .clips
+        .info(q)
+        .unwrap()
+        .frames
 }
 
 /// The library's motion names, in the explorer's order.
@@ -158,20 +173,12 @@ fn the_matches_appear_as_spans_in_their_takes_in_rank_order_as_the_engine_finds_
     let Some(dir) = takes_folder() else { return };
     let mut harness = find(dir.path(), [1500.0, 950.0], QUERY, 5);
     assert_eq!(harness.state().view(), View::Takes);
-    let q = motion_index(&harness, QUERY);
-    let frames = harness
-        .state()
-        .library()
-        .unwrap()
-        .clips
-        .info(q)
-        .unwrap()
-        .frames;
+    let frames = query_frames(&harness);
     assert_eq!(
         harness.state().finder().query.map(|s| s.frames),
         Some((0, frames))
     );
-    let (library, expected) = engine(dir.path(), QUERY, (0, frames), 5);
+    let (library, expected) = engine(dir.path(), QUERY, (0, frames), QueryKind::Nearest(5));
     assert_eq!(expected.len(), 5);
     let answer = harness.state().finder().answer().unwrap().clone();
     let explorer_names = names_of(&harness);
@@ -327,7 +334,7 @@ fn the_loop_range_with_ctrl_f_is_the_query_and_its_own_place_is_left_out() {
     assert_eq!(harness.state().view(), View::Takes);
     let spec = harness.state().finder().query.unwrap();
     assert_eq!(spec.frames, (200, 290));
-    let (_, expected) = engine(dir.path(), "take_b.bvh", (200, 290), 4);
+    let (_, expected) = engine(dir.path(), "take_b.bvh", (200, 290), QueryKind::Nearest(4));
     let answer = harness.state().finder().answer().unwrap().clone();
     let got: Vec<(usize, usize)> = answer.matches.iter().map(|m| (m.take, m.start)).collect();
     let want: Vec<(usize, usize)> = expected.iter().map(|m| (m.take, m.start)).collect();
@@ -376,38 +383,11 @@ fn a_new_find_replaces_a_running_one_and_a_range_find_keeps_within_its_delta() {
     settle(&mut harness);
     let answer = harness.state().finder().answer().unwrap().clone();
     assert!(answer.settings.range, "the answer is the second find's");
-    let q = motion_index(&harness, QUERY);
-    let frames = harness
-        .state()
-        .library()
-        .unwrap()
-        .clips
-        .info(q)
-        .unwrap()
-        .frames;
-    let library = Library::load(dir.path(), &LoadOptions::default(), &|_| {});
-    let takes: Vec<_> = library
-        .clips
-        .iter()
-        .map(|c| take_of(c, &c.curves, 30.0).0)
-        .collect();
-    let query = take_of(&library.clips[q], &library.clips[q].curves, 30.0).0;
-    let options = FindOptions {
-        kind: QueryKind::Range,
-        delta: 14.0,
-        occurrence: Some(Occurrence { take: q, start: 0 }),
-        ..FindOptions::default()
-    };
-    let expected = subseq::find(
-        &query.curves,
-        &takes,
-        &options,
-        &AtomicBool::new(false),
-        &NoSink,
-    )
-    .unwrap();
+    let frames = query_frames(&harness);
+    // Every place within delta 14, called directly.
+    let (_, expected) = engine(dir.path(), QUERY, (0, frames), QueryKind::Range);
     let got: Vec<(usize, usize)> = answer.matches.iter().map(|m| (m.take, m.start)).collect();
-    let want: Vec<(usize, usize)> = expected.matches.iter().map(|m| (m.take, m.start)).collect();
+    let want: Vec<(usize, usize)> = expected.iter().map(|m| (m.take, m.start)).collect();
     assert_eq!(got, want);
     assert!(!got.is_empty());
     let threshold = 14.0 * frames as f64 * 10.0;

@@ -10,6 +10,7 @@ use super::skeleton_view::curve_color;
 use super::takes_job::FindAnswer;
 use super::takes_timeline::rank_color;
 use crate::cli::find::working_frame;
+use crate::library::takes::{Segment, Timing};
 use egui::{PointerButton, Ui};
 use egui_plot::{AxisHints, Line, Plot, PlotPoint, PlotPoints, PlotTransform, Span, Text, VLine};
 
@@ -94,52 +95,15 @@ impl TakePlot {
                     content,
                     &[PointerButton::Primary, PointerButton::Secondary],
                 );
-                for (i, m) in answer.matches.iter().enumerate() {
-                    if m.take != take {
-                        continue;
-                    }
-                    let (x0, x1) = (
-                        m.start as f64,
-                        (m.start + answer.n).saturating_sub(1) as f64,
-                    );
-                    let chosen = selected == Some(i);
-                    let color = rank_color(m.rank);
-                    let span = Span::new(format!("match {}", m.rank), x0..=x1)
-                        .fill(color.gamma_multiply(if chosen { 0.35 } else { 0.12 }))
-                        .border_color(if chosen {
-                            Role::TimeCursor.color()
-                        } else {
-                            color
-                        })
-                        .border_width(if chosen { 2.0 } else { 1.0 });
-                    plot.add(span);
-                }
+                window_spans(plot, answer, take, selected);
                 let lines: Vec<Vec<PlotPoint>> = curves
                     .curves
                     .iter()
                     .map(|values| decimate(values, visible, points))
                     .collect();
                 let top = lines.iter().flatten().map(|p| p.y).fold(f64::MIN, f64::max);
-                // The segments of segments.csv: where each starts, and its label.
                 let segments = takes.segments.get(take).map_or(&[][..], Vec::as_slice);
-                let gray = ui_gray();
-                let mut free_from = f64::MIN;
-                for seg in segments.iter().take(MAX_SEGMENTS) {
-                    let x = working_frame(timing, seg.start) as f64;
-                    plot.add(VLine::new("segments", x).color(gray).width(0.5));
-                    if x < free_from {
-                        continue;
-                    }
-                    free_from = x + (seg.label.chars().count() as f64 * 6.0 + 8.0) * per_point;
-                    plot.add(
-                        Text::new(
-                            "segments",
-                            PlotPoint::new(x, top),
-                            egui::RichText::new(&seg.label).small().color(gray),
-                        )
-                        .anchor(egui::Align2::LEFT_BOTTOM),
-                    );
-                }
+                segment_items(plot, segments, timing, top, per_point);
                 for (k, line) in lines.into_iter().enumerate() {
                     let name = names
                         .as_ref()
@@ -156,6 +120,64 @@ impl TakePlot {
         response
             .response
             .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "take plot"));
+    }
+}
+
+/// The places found in take `take` as shaded spans, match `selected` outlined.
+fn window_spans(
+    plot: &mut egui_plot::PlotUi<'_>,
+    answer: &FindAnswer,
+    take: usize,
+    selected: Option<usize>,
+) {
+    for (i, m) in answer.matches.iter().enumerate() {
+        if m.take != take {
+            continue;
+        }
+        let (x0, x1) = (
+            m.start as f64,
+            (m.start + answer.n).saturating_sub(1) as f64,
+        );
+        let chosen = selected == Some(i);
+        let color = rank_color(m.rank);
+        let span = Span::new(format!("match {}", m.rank), x0..=x1)
+            .fill(color.gamma_multiply(if chosen { 0.35 } else { 0.12 }))
+            .border_color(if chosen {
+                Role::TimeCursor.color()
+            } else {
+                color
+            })
+            .border_width(if chosen { 2.0 } else { 1.0 });
+        plot.add(span);
+    }
+}
+
+/// The segments of segments.csv: a line where each starts, and its label at `top` unless the
+/// one before still takes the room (`per_point`: plot units per point of width).
+fn segment_items(
+    plot: &mut egui_plot::PlotUi<'_>,
+    segments: &[Segment],
+    timing: &Timing,
+    top: f64,
+    per_point: f64,
+) {
+    let gray = ui_gray();
+    let mut free_from = f64::MIN;
+    for seg in segments.iter().take(MAX_SEGMENTS) {
+        let x = working_frame(timing, seg.start) as f64;
+        plot.add(VLine::new("segments", x).color(gray).width(0.5));
+        if x < free_from {
+            continue;
+        }
+        free_from = x + (seg.label.chars().count() as f64 * 6.0 + 8.0) * per_point;
+        plot.add(
+            Text::new(
+                "segments",
+                PlotPoint::new(x, top),
+                egui::RichText::new(&seg.label).small().color(gray),
+            )
+            .anchor(egui::Align2::LEFT_BOTTOM),
+        );
     }
 }
 
