@@ -3,7 +3,7 @@
 //! one cancels it and starts once it has returned, so the window never waits on a search; a
 //! change of the parameters re-runs it after [`DEBOUNCE_SECS`].
 
-use super::takes_job::{FindAnswer, FindJob, FindRequest, FindSettings, TakeSet};
+use super::takes_job::{ClipRef, FindAnswer, FindJob, FindRequest, FindSettings, TakeSet};
 use super::{DEBOUNCE_SECS, Loaded, QuerySpec};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -193,7 +193,11 @@ fn request(
                     let clip = library.clips.clip(i)?;
                     Some(clip.motion.source.clone())
                 });
-                (c.frame_time_secs, path)
+                ClipRef {
+                    frame_time: c.frame_time_secs,
+                    path,
+                    label: c.label.clone(),
+                }
             })
             .collect(),
         takes,

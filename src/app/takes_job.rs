@@ -47,6 +47,17 @@ impl Default for FindSettings {
     }
 }
 
+/// What a find knows of each motion of the library.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClipRef {
+    /// Seconds per frame of its file.
+    pub frame_time: f64,
+    /// Its file (its folder's segments.csv labels it).
+    pub path: Option<PathBuf>,
+    /// Its label (labels.csv), for a take without segments.
+    pub label: Option<String>,
+}
+
 /// The library's motions as takes at one working rate.
 pub struct TakeSet {
     /// The curves they were built from (a new set when the library or its curves change).
@@ -65,7 +76,7 @@ impl TakeSet {
     /// file (for its segments). None when cancelled midway.
     fn build(
         curves: Arc<Vec<BoneAngleCurves>>,
-        clips: &[(f64, Option<PathBuf>)],
+        clips: &[ClipRef],
         fps: f64,
         cancel: &AtomicBool,
         progress: &Progress,
@@ -76,20 +87,29 @@ impl TakeSet {
             if cancel.load(Ordering::Relaxed) {
                 return None;
             }
-            let frame_time = clips.get(i).map_or(1.0 / 30.0, |c| c.0);
+            let frame_time = clips.get(i).map_or(1.0 / 30.0, |c| c.frame_time);
             let timing = Timing::new(c.len(), frame_time, fps);
             takes.push(Take::new(at_rate(c, &timing)).unwrap_or_default());
             timings.push(timing);
             progress.done.store(i + 1, Ordering::Relaxed);
         }
-        let paths: Vec<&std::path::Path> = clips.iter().filter_map(|c| c.1.as_deref()).collect();
+        let paths: Vec<&std::path::Path> = clips.iter().filter_map(|c| c.path.as_deref()).collect();
         let (by_path, segment_errors) = read_segments(paths);
+        // A take without segments.csv rows but with a label (labels.csv) is one segment.
         let segments = clips
             .iter()
-            .map(|c| {
-                c.1.as_ref()
-                    .and_then(|p| by_path.get(p).cloned())
-                    .unwrap_or_default()
+            .zip(&timings)
+            .map(|(c, t)| {
+                let rows = c.path.as_ref().and_then(|p| by_path.get(p).cloned());
+                rows.or_else(|| {
+                    let label = c.label.clone()?;
+                    Some(vec![Segment {
+                        start: 0,
+                        end: t.frames,
+                        label,
+                    }])
+                })
+                .unwrap_or_default()
             })
             .collect();
         Some(Self {
@@ -150,7 +170,7 @@ pub struct FindAnswer {
 pub struct FindRequest {
     pub curves: Arc<Vec<BoneAngleCurves>>,
     /// Each motion's frame time and file.
-    pub clips: Vec<(f64, Option<PathBuf>)>,
+    pub clips: Vec<ClipRef>,
     /// The takes of the last find, reused when they are of these curves at this rate.
     pub takes: Option<Arc<TakeSet>>,
     pub query: QuerySpec,
@@ -254,7 +274,7 @@ fn run(request: FindRequest, cancel: &AtomicBool, sink: &Sink, searching: &Atomi
 /// The query's curves at the working rate and its place among the takes.
 fn query_curves(
     curves: &[BoneAngleCurves],
-    clips: &[(f64, Option<PathBuf>)],
+    clips: &[ClipRef],
     takes: &TakeSet,
     query: QuerySpec,
 ) -> Result<(Vec<Vec<f64>>, Occurrence), String> {
@@ -268,7 +288,7 @@ fn query_curves(
     if b < a + 2 {
         return Err(format!("The query range {a}..{b} has fewer than 2 frames."));
     }
-    let frame_time = clips.get(query.motion).map_or(1.0 / 30.0, |c| c.0);
+    let frame_time = clips.get(query.motion).map_or(1.0 / 30.0, |c| c.frame_time);
     let timing = Timing::new(b - a, frame_time, takes.fps);
     if timing.working_frames < 2 {
         return Err(format!(
@@ -288,7 +308,7 @@ fn query_curves(
 
 fn search(
     curves: &[BoneAngleCurves],
-    clips: &[(f64, Option<PathBuf>)],
+    clips: &[ClipRef],
     takes: &Arc<TakeSet>,
     query: QuerySpec,
     s: FindSettings,
