@@ -88,6 +88,8 @@ pub struct MotionContext<'a> {
 pub enum MotionAction {
     /// Make the motion (its selected frames, if any) the query and run it.
     UseAsQuery,
+    /// Find the motion (its selected frames or loop range, if any) inside every take.
+    FindInTakes,
 }
 
 /// The motion view: which curves show, the envelope's curve, the selected frames.
@@ -157,7 +159,8 @@ impl MotionPanel {
         let frames = clip.motion.frame_count();
         cx.player.frame = cx.player.frame.min(frames.saturating_sub(1));
         let mut action = None;
-        ui.horizontal(|ui| {
+        // Wrapped: a narrow centre (an 800 x 600 window) keeps its width.
+        ui.horizontal_wrapped(|ui| {
             ui.strong(format!("Motion: {}", clip.file_name()));
             ui.label(clip.label.as_deref().unwrap_or("no label"));
             if ui
@@ -166,6 +169,16 @@ impl MotionPanel {
                 .clicked()
             {
                 action = Some(MotionAction::UseAsQuery);
+            }
+            if ui
+                .button("Find in takes")
+                .on_hover_text(
+                    "Where, in every take of the library, the selected frames (or the loop \
+                     range, or the whole motion) happen (Ctrl+F)",
+                )
+                .clicked()
+            {
+                action = Some(MotionAction::FindInTakes);
             }
         });
         // The skeleton's square leaves room for the curve toggles beside it.
