@@ -265,6 +265,15 @@ fn the_matches_appear_as_spans_in_their_takes_in_rank_order_as_the_engine_finds_
     for rect in rects {
         harness.mask(rect);
     }
+    // The pruning counts: how the bounds split the windows is the engine's business (the
+    // answer is asserted above), not the view's.
+    let counts: Vec<egui::Rect> = harness
+        .query_all_by_label_contains("pruned by bounds")
+        .map(|n| n.rect())
+        .collect();
+    for rect in counts {
+        harness.mask(rect);
+    }
     harness.snapshot("takes_view");
 }
 

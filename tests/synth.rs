@@ -115,3 +115,97 @@ fn the_embedded_demo_loads_and_its_actions_are_told_apart() {
         "only {right} of 35 nearest neighbours share the action"
     );
 }
+
+/// `synth --from DIR --takes N --minutes M OUT`: takes of bandai1's clips, each at least M
+/// minutes, every frame covered by one segment of segments.csv, each segment's frames the
+/// frames of a clip of its label; the odd rigs are skipped and named; `find` on the takes finds
+/// a clip that went into them at distance 0 where its segment starts; a folder holding other
+/// files is refused.
+#[test]
+fn synth_takes_writes_long_takes_of_real_clips_with_their_segments() {
+    let Some(data) = common::mocap_dir() else {
+        return;
+    };
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("takes");
+    let (code, stdout, stderr) = common::mocurve(&[
+        "synth",
+        "--from",
+        data.to_str().unwrap(),
+        "--takes",
+        "2",
+        "--minutes",
+        "1.5",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(stdout.lines().count(), 3, "{stdout}");
+    // The four files of odd/ are other rigs than bandai1's first clip.
+    assert_eq!(stderr.matches("another rig").count(), 4, "{stderr}");
+    let segments = std::fs::read_to_string(dir.join("segments.csv")).unwrap();
+    let labels = mocurve::library::labels::read_labels(&data.join("bandai1"));
+    let mut ends: BTreeMap<String, usize> = BTreeMap::new();
+    let mut first: Option<(String, usize, usize, String)> = None;
+    for line in segments.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (start, end): (usize, usize) = (f[1].parse().unwrap(), f[2].parse().unwrap());
+        let at = ends.entry(f[0].to_string()).or_insert(0);
+        assert_eq!(*at, start, "segments of {} leave a gap: {line}", f[0]);
+        *at = end;
+        assert!(
+            labels.values().any(|l| l == f[3]),
+            "{line}: not a bandai1 label"
+        );
+        first.get_or_insert((f[0].to_string(), start, end, f[3].to_string()));
+    }
+    assert_eq!(ends.len(), 2);
+    for (take, frames) in &ends {
+        assert!(
+            *frames >= 90 * 30,
+            "{take}: {frames} frames, under 1.5 minutes"
+        );
+        assert_eq!(common::declared_frames(&dir.join(take)), *frames, "{take}");
+    }
+    // The first segment is a clip of its label: find it with each clip of that label in turn
+    // until one is at distance 0 at the segment's start.
+    let (take, start, end, label) = first.unwrap();
+    let found = labels
+        .iter()
+        .filter(|(_, l)| **l == label)
+        .any(|(file, _)| {
+            let clip = data.join("bandai1").join(file);
+            if common::declared_frames(&clip) != end - start {
+                return false;
+            }
+            let (code, stdout, stderr) = common::mocurve(&[
+                "find",
+                "--library",
+                dir.to_str().unwrap(),
+                "--query",
+                clip.to_str().unwrap(),
+                "-k",
+                "1",
+                "--json",
+            ]);
+            assert_eq!(code, 0, "{stderr}");
+            let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+            let m = &report["matches"][0];
+            m["distance"].as_f64().unwrap() < 1e-6
+                && m["start_frame"].as_u64() == Some(start as u64)
+                && m["file"].as_str().unwrap().ends_with(&take)
+        });
+    assert!(
+        found,
+        "no {label} clip of {end} frames found at {take} frame {start}"
+    );
+    let (code, _, stderr) = common::mocurve(&[
+        "synth",
+        "--from",
+        data.to_str().unwrap(),
+        "--takes",
+        "1",
+        out.path().to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("choose an empty folder"), "{stderr}");
+}

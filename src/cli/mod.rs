@@ -16,6 +16,7 @@ pub mod query;
 mod query_index;
 pub mod scale;
 pub mod synth;
+pub mod synth_takes;
 
 pub use error::{CliError, EXIT_IO, EXIT_OK, EXIT_SOME_FAILED, EXIT_USAGE};
 

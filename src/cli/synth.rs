@@ -9,7 +9,7 @@ use clap::Args;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// `mocurve synth OUT [--from DIR]`.
+/// `mocurve synth OUT [--from DIR [--takes N --minutes M]]`.
 #[derive(Args, Debug)]
 pub struct SynthCommand {
     /// Folder to write (created; must hold nothing but an earlier demo), or with --from the
@@ -27,12 +27,27 @@ pub struct SynthCommand {
     /// Working length of the variants (with --from).
     #[arg(long, default_value_t = 128, requires = "from")]
     pub length: usize,
+    /// Write this many long takes of DIR's BVH clips instead (with --from): OUT is a folder
+    /// of take_NNN.bvh files and a segments.csv.
+    #[arg(long, value_name = "N", requires = "from")]
+    pub takes: Option<usize>,
+    /// Minutes of each take at least (with --takes).
+    #[arg(long, default_value_t = 10.0, requires = "takes")]
+    pub minutes: f64,
     #[command(flatten)]
     pub load: LoadArgs,
 }
 
 impl SynthCommand {
     pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        if let (Some(dir), Some(takes)) = (&self.from, self.takes) {
+            let (files, skipped) =
+                super::synth_takes::run_takes(dir, takes, self.minutes, self.seed, &self.out)?;
+            for why in &skipped {
+                eprintln!("mocurve: skipped {why}");
+            }
+            return print_files(out, &files);
+        }
         if let Some(dir) = &self.from {
             let options = self.load.options()?;
             let files = run_from(dir, self.count, self.length, self.seed, &options, &self.out)?;

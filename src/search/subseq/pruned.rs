@@ -58,7 +58,7 @@ pub fn find(
         t => t,
     };
     search.aggregate_pass(threads, cancel);
-    search.seed();
+    search.seed(cancel);
     let stats: Vec<FindStats> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| scope.spawn(|| search.work(cancel, sink)))
@@ -212,6 +212,10 @@ impl<'a> Search<'a> {
                 self.window(take, start, &mut stats, &mut scratch);
                 if scratch.survivors.len() == 4 * WIDE {
                     self.batch(take, &mut stats, &mut scratch);
+                    // A long query's cDTWs take a while: stop between batches too.
+                    if cancel.load(Ordering::Relaxed) {
+                        return stats;
+                    }
                 }
             }
             self.batch(take, &mut stats, &mut scratch);

@@ -65,7 +65,7 @@ impl Search<'_> {
     /// aggregate bound, one per run of [`SEED_SPACING`] windows at most (some per answer
     /// wanted), so that the scan prunes from its first block on. Needs
     /// [`Search::aggregate_pass`] first.
-    pub(super) fn seed(&mut self) {
+    pub(super) fn seed(&mut self, cancel: &AtomicBool) {
         let p = self.prepared;
         let Some(needed) = self.threshold.needed else {
             return;
@@ -102,6 +102,9 @@ impl Search<'_> {
         // Best first, each abandoned once above the threshold the ones before have set (it is
         // then no answer, and the scan skips it).
         for &(bound, take, start) in &candidates {
+            if cancel.load(Ordering::Relaxed) {
+                break;
+            }
             let threshold = self.threshold.get();
             let limit = threshold + 1e-9 * threshold.abs().max(1.0);
             let distance = self.curve_by_curve(take, start, limit, &everything);
