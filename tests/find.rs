@@ -57,6 +57,21 @@ fn write_take(dir: &Path, name: &str, clips: &[&Clip]) -> Vec<String> {
     rows
 }
 
+/// The curves of `part` one after another, as one take at `fps`.
+fn joined_take(part: &[&Clip], fps: f64) -> mocurve::search::subseq::Take {
+    let curves: Vec<Vec<f64>> = (0..10)
+        .map(|k| {
+            part.iter()
+                .flat_map(|c| c.curves.curve(k).iter().copied())
+                .collect()
+        })
+        .collect();
+    let joined =
+        mocurve::curve::BoneAngleCurves::from_curves(part[0].curves.names().to_vec(), &curves)
+            .unwrap();
+    take_of(part[0], &joined, fps).0
+}
+
 #[test]
 fn the_exact_search_equals_brute_force_over_every_window_of_real_takes() {
     let Some(library) = bandai() else { return };
@@ -65,21 +80,7 @@ fn the_exact_search_equals_brute_force_over_every_window_of_real_takes() {
         // Two takes of six clips each, the query a piece of a clip in neither.
         let takes: Vec<_> = [&clips[0..6], &clips[40..46]]
             .iter()
-            .map(|part| {
-                let curves: Vec<Vec<f64>> = (0..10)
-                    .map(|k| {
-                        part.iter()
-                            .flat_map(|c| c.curves.curve(k).iter().copied())
-                            .collect()
-                    })
-                    .collect();
-                let joined = mocurve::curve::BoneAngleCurves::from_curves(
-                    part[0].curves.names().to_vec(),
-                    &curves,
-                )
-                .unwrap();
-                take_of(part[0], &joined, fps).0
-            })
+            .map(|part| joined_take(part, fps))
             .collect();
         let source = clips[100];
         let piece = source.curves.slice(10..70);
@@ -146,6 +147,73 @@ fn the_exact_search_equals_brute_force_over_every_window_of_real_takes() {
             );
         }
     }
+}
+
+/// A property test on real curves: in each seeded round, takes of bandai1 clips drawn at random,
+/// a query cut at random from a clip (in a take or not), a random cost, k or range, exclusion,
+/// epsilon, frame rate and thread count: the search returns brute force's places and distances.
+#[test]
+fn random_real_takes_and_queries_give_brute_forces_answer() {
+    let Some(library) = bandai() else { return };
+    let clips: Vec<&Clip> = library.clips.iter().collect();
+    let mut rng = SplitMix64::new(2026);
+    let costs = [CostMode::Paper, CostMode::Abs, CostMode::Squared];
+    let mut checked = 0;
+    for round in 0..16 {
+        let fps = [30.0, 20.0, 12.0][rng.below(3)];
+        let takes: Vec<_> = (0..1 + rng.below(3))
+            .map(|_| {
+                let part: Vec<&Clip> = (0..2 + rng.below(4))
+                    .map(|_| clips[rng.below(clips.len())])
+                    .collect();
+                joined_take(&part, fps)
+            })
+            .collect();
+        let source = clips[rng.below(clips.len())];
+        let len = 20 + rng.below(60);
+        let start = rng.below(source.curves.len().saturating_sub(len).max(1));
+        let piece = source
+            .curves
+            .slice(start..(start + len).min(source.curves.len()));
+        let query = at_rate(
+            &piece,
+            &Timing::new(piece.len(), source.motion.frame_time_secs, fps),
+        );
+        if query.first().is_none_or(|q| q.len() < 2)
+            || takes.iter().all(|t| t.len() < query[0].len())
+        {
+            continue;
+        }
+        let options = FindOptions {
+            kind: match rng.below(3) {
+                0 => QueryKind::Nearest(1),
+                1 => QueryKind::Nearest(1 + rng.below(6)),
+                _ => QueryKind::Range,
+            },
+            delta: 5.0 + rng.below(20) as f64,
+            epsilon: [0.0, 0.1, 0.2, 0.5][rng.below(4)],
+            cost: costs[rng.below(3)],
+            exclusion: [0.0, 0.5, 1.0][rng.below(3)],
+            threads: 1 + rng.below(2),
+            ..FindOptions::default()
+        };
+        let cancel = AtomicBool::new(false);
+        let brute = subseq::brute(&query, &takes, &options, &cancel).unwrap();
+        let found = subseq::find_all(&query, &takes, &options).unwrap();
+        let places = |r: &subseq::FindResult| {
+            r.matches
+                .iter()
+                .map(|m| (m.take, m.start, m.distance))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(places(&found), places(&brute), "round {round}: {options:?}");
+        assert!(found.exact);
+        checked += 1;
+    }
+    assert!(
+        checked >= 12,
+        "only {checked} of 16 rounds had a query that fits"
+    );
 }
 
 /// Five actions, one clip of each held out as the query, the others in five takes.
