@@ -68,13 +68,25 @@ impl SynthCommand {
 /// number of clips written. Refuses to write into a folder that holds other files.
 pub fn run(out: &Path, seed: u64) -> Result<usize, CliError> {
     let clips = demo_library(seed);
-    let fail = CliError::io("write into", out);
-    std::fs::create_dir_all(out).map_err(&fail)?;
     let ours: Vec<String> = clips
         .iter()
         .map(|c| c.file.clone())
         .chain(["labels.csv".to_string()])
         .collect();
+    prepare_folder(out, &ours, "synth")?;
+    let fail = CliError::io("write into", out);
+    for clip in &clips {
+        std::fs::write(out.join(&clip.file), &clip.bvh).map_err(&fail)?;
+    }
+    std::fs::write(out.join("labels.csv"), labels_csv(&clips)).map_err(&fail)?;
+    Ok(clips.len())
+}
+
+/// Creates `out` (if missing) for `command` to write the files `ours` into; refuses a folder
+/// that holds any other file, so that nothing of the user's is overwritten or mixed in.
+pub(super) fn prepare_folder(out: &Path, ours: &[String], command: &str) -> Result<(), CliError> {
+    let fail = CliError::io("write into", out);
+    std::fs::create_dir_all(out).map_err(&fail)?;
     for entry in std::fs::read_dir(out).map_err(&fail)? {
         let name = entry
             .map_err(&fail)?
@@ -83,16 +95,12 @@ pub fn run(out: &Path, seed: u64) -> Result<usize, CliError> {
             .to_string();
         if !ours.contains(&name) {
             return Err(CliError::usage(format!(
-                "{}: holds {name}, which synth did not write; choose an empty folder",
+                "{}: holds {name}, which {command} did not write; choose an empty folder",
                 out.display()
             )));
         }
     }
-    for clip in &clips {
-        std::fs::write(out.join(&clip.file), &clip.bvh).map_err(&fail)?;
-    }
-    std::fs::write(out.join("labels.csv"), labels_csv(&clips)).map_err(&fail)?;
-    Ok(clips.len())
+    Ok(())
 }
 
 /// The curves of every clip of `dir`, for the variant generator; skipped files are reported.

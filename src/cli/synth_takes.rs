@@ -118,7 +118,12 @@ pub fn run_takes(
     let names: Vec<String> = (0..takes)
         .map(|t| format!("take_{:03}.bvh", t + 1))
         .collect();
-    prepare_out(out, &names)?;
+    let ours: Vec<String> = names
+        .iter()
+        .cloned()
+        .chain(["segments.csv".to_string()])
+        .collect();
+    super::synth::prepare_folder(out, &ours, "synth --takes")?;
     let wanted = (minutes * 60.0 / first.frame_time_secs).ceil() as usize;
     let mut rng = SplitMix64::new(seed);
     let mut order: Vec<usize> = Vec::new();
@@ -152,25 +157,4 @@ pub fn run_takes(
     std::fs::write(out.join("segments.csv"), segments).map_err(&fail)?;
     written.push(out.join("segments.csv"));
     Ok((written, skipped))
-}
-
-/// Creates `out`; refuses a folder that holds files other than takes and segments.csv.
-fn prepare_out(out: &Path, names: &[String]) -> Result<(), CliError> {
-    let fail = CliError::io("write into", out);
-    std::fs::create_dir_all(out).map_err(&fail)?;
-    for entry in std::fs::read_dir(out).map_err(&fail)? {
-        let name = entry
-            .map_err(&fail)?
-            .file_name()
-            .to_string_lossy()
-            .to_string();
-        let ours = name == "segments.csv" || (name.starts_with("take_") && name.ends_with(".bvh"));
-        if !ours || (name != "segments.csv" && !names.contains(&name)) {
-            return Err(CliError::usage(format!(
-                "{}: holds {name}, which synth --takes did not write; choose an empty folder",
-                out.display()
-            )));
-        }
-    }
-    Ok(())
 }
