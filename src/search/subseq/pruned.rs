@@ -16,8 +16,9 @@
 //!
 //! Before the scan, the windows with the smallest aggregate bound get their exact distance, so
 //! that the threshold is low from the first block on. LB_Kim (first and last cells) is not
-//! used: it pruned none of the 3.9 million windows that reached it in the 3-hour benchmark
-//! (`mocurve scale --takes 3`), the aggregate bound before it pruning 73% of them.
+//! used: placed first, it pruned none of the 3.9 million windows it saw in the 3-hour
+//! benchmark (`mocurve scale --takes 3`, 12 queries), where the aggregate bound after it
+//! pruned 73% of them.
 //!
 //! A window is dropped only when a lower bound, or the cDTW's partial bound, exceeds the
 //! threshold (strictly, with a margin for rounding), so every window whose distance can be an
