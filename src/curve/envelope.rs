@@ -36,6 +36,11 @@ impl Envelope {
             self.rebuild_by_deques(curve, radius);
             return;
         }
+        if radius == 0 {
+            self.upper.extend_from_slice(curve);
+            self.lower.extend_from_slice(curve);
+            return;
+        }
         let larger = |a: f64, b: f64| if a >= b { a } else { b };
         let smaller = |a: f64, b: f64| if a <= b { a } else { b };
         by_blocks(curve, radius, f64::NEG_INFINITY, larger, &mut self.upper);
@@ -78,6 +83,33 @@ impl Envelope {
         }
     }
 
+    /// The envelope of the same curve for `radius`, from this one in one branch-free pass,
+    /// equal to [`Envelope::new`] for it, when `radius` is in [R, 3R + 1] (R this radius) and no
+    /// value is NaN; None otherwise. The window [i - T, i + T] is the union of the windows of
+    /// radius R centred at i - d, i and i + d (d = T - R; they leave no gap while d <= 2R + 1),
+    /// a centre clipped to the curve covering no more than the clipped window: so the widest of
+    /// the three is the widened envelope. Chains of radii 0, 1, 3, 7, ... (the time-aware
+    /// bound's levels) cost a few loads per sample instead of a new envelope each.
+    pub fn widened(&self, radius: usize) -> Option<Self> {
+        let r = self.radius;
+        let m = self.upper.len();
+        if radius < r || radius > 3 * r + 1 || self.lower.len() != m {
+            return None;
+        }
+        // A fold rather than `any`: it vectorises (this runs once per level of every query).
+        let nan = |v: &[f64]| v.iter().fold(false, |seen, x| seen | x.is_nan());
+        if nan(&self.upper) || nan(&self.lower) {
+            return None;
+        }
+        let larger = |a: f64, b: f64| if a >= b { a } else { b };
+        let smaller = |a: f64, b: f64| if a <= b { a } else { b };
+        Some(Self {
+            radius,
+            upper: widen(&self.upper, radius - r, larger),
+            lower: widen(&self.lower, radius - r, smaller),
+        })
+    }
+
     pub fn len(&self) -> usize {
         self.upper.len()
     }
@@ -85,6 +117,25 @@ impl Envelope {
     pub fn is_empty(&self) -> bool {
         self.upper.is_empty()
     }
+}
+
+/// out[i] = the best of v[i - d], v[i], v[i + d], the outer indices clipped to the curve.
+fn widen(v: &[f64], d: usize, better: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
+    let m = v.len();
+    let at = |i: usize| better(better(v[i.saturating_sub(d)], v[i]), v[(i + d).min(m - 1)]);
+    if 2 * d >= m {
+        return (0..m).map(at).collect();
+    }
+    let mut out = Vec::with_capacity(m);
+    out.extend((0..d).map(at));
+    out.extend(
+        v.iter()
+            .zip(&v[d..])
+            .zip(&v[2 * d..])
+            .map(|((&l, &c), &r)| better(better(l, c), r)),
+    );
+    out.extend((m - d..m).map(at));
+    out
 }
 
 /// The best (by `better`) of every window [i - r, i + r] of `curve` (clipped), into `out`: the
@@ -173,6 +224,36 @@ mod tests {
             }
         }
         let with_nan = Envelope::new(&[1.0, f64::NAN, 3.0], 1);
+        assert_eq!(with_nan.widened(2), None);
         assert_eq!(with_nan.len(), 3);
+    }
+
+    #[test]
+    fn a_widened_envelope_equals_a_new_one_for_every_radius_it_reaches() {
+        let mut state = 11u64;
+        for m in [1, 2, 3, 9, 64, 257] {
+            let curve: Vec<f64> = (0..m)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((state >> 33) % 19) as f64 - 7.0
+                })
+                .collect();
+            for r in [0, 1, 2, 5, 20, m] {
+                let e = Envelope::new(&curve, r);
+                for to in r..=3 * r + 1 {
+                    assert_eq!(
+                        e.widened(to),
+                        Some(Envelope::new(&curve, to)),
+                        "m={m} {r}->{to}"
+                    );
+                }
+                assert_eq!(e.widened(3 * r + 2), None);
+                if r > 0 {
+                    assert_eq!(e.widened(r - 1), None);
+                }
+            }
+        }
     }
 }

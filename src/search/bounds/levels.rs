@@ -58,14 +58,17 @@ impl TimeLevels {
             starts.push(k);
             k *= 2;
         }
-        let levels = starts
-            .iter()
-            .enumerate()
-            .map(|(l, &start)| {
-                let radius = starts.get(l + 1).map_or(r, |&next| next - 1);
-                (start, Envelope::new(q, radius))
-            })
-            .collect();
+        // Each level's radius is at most 2R + 1 of the one before (R = 0, 1, 3, 7, ..., then
+        // r < 2^(levels)), so each envelope widens the one before it.
+        let mut levels: Vec<(usize, Envelope)> = Vec::with_capacity(starts.len());
+        for (l, &start) in starts.iter().enumerate() {
+            let radius = starts.get(l + 1).map_or(r, |&next| next - 1);
+            let envelope = levels
+                .last()
+                .and_then(|(_, e)| e.widened(radius))
+                .unwrap_or_else(|| Envelope::new(q, radius));
+            levels.push((start, envelope));
+        }
         Self {
             levels,
             time_weight: cost.time_weight(),
