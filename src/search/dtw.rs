@@ -129,9 +129,7 @@ fn diagonal_in<const C: u8>(
         let n = hi + 1 - lo;
         diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
         let row_min = if checking {
-            d0[lo + 1..lo + 1 + n]
-                .iter()
-                .fold(f64::INFINITY, |acc, &v| fmin(acc, v))
+            smallest(&d0[lo + 1..lo + 1 + n])
         } else {
             f64::INFINITY
         };
@@ -189,19 +187,50 @@ fn diagonal_cells<const C: u8>(
     }
 }
 
+/// The smallest of `values`. Eight running minima, one per vector lane, rather than one: a
+/// single running minimum waits on the one before at every cell (a chain of dependent
+/// instructions as long as the anti-diagonal), which made an abandoning cDTW at length 1024
+/// five times slower than one that does not check. The minimum of numbers that are never NaN
+/// does not depend on the order it is taken in, so the result is the same.
+#[inline(always)]
+fn smallest(values: &[f64]) -> f64 {
+    let mut acc = [f64::INFINITY; 8];
+    let mut chunks = values.chunks_exact(8);
+    for chunk in &mut chunks {
+        for (a, &v) in acc.iter_mut().zip(chunk) {
+            *a = fmin(*a, v);
+        }
+    }
+    for (a, &v) in acc.iter_mut().zip(chunks.remainder()) {
+        *a = fmin(*a, v);
+    }
+    acc.iter().fold(f64::INFINITY, |m, &v| fmin(m, v))
+}
+
 /// The smallest D(i, j) + max(rows[i + 1], cols[j + 1]) over the cells `out` of anti-diagonal
-/// `s` starting at cell `lo`; cols[j + 1] is cols_rev[m - 1 - s + i].
+/// `s` starting at cell `lo`; cols[j + 1] is cols_rev[m - 1 - s + i]. Eight running minima,
+/// as in [`smallest`].
 #[inline(always)]
 fn tailed_min(out: &[f64], rows: &[f64], cols_rev: &[f64], m: usize, s: usize, lo: usize) -> f64 {
     let n = out.len();
     let rr = &rows[lo + 1..lo + 1 + n];
     let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
-    out.iter()
-        .zip(rr)
-        .zip(cc)
-        .fold(f64::INFINITY, |acc, ((&v, &x), &y)| {
-            fmin(acc, v + if x > y { x } else { y })
-        })
+    let term = |v: f64, x: f64, y: f64| v + if x > y { x } else { y };
+    let mut acc = [f64::INFINITY; 8];
+    let full = n / 8 * 8;
+    for ((o, x), y) in out[..full]
+        .chunks_exact(8)
+        .zip(rr[..full].chunks_exact(8))
+        .zip(cc[..full].chunks_exact(8))
+    {
+        for l in 0..8 {
+            acc[l] = fmin(acc[l], term(o[l], x[l], y[l]));
+        }
+    }
+    for (l, i) in (full..n).enumerate() {
+        acc[l] = fmin(acc[l], term(out[i], rr[i], cc[i]));
+    }
+    acc.iter().fold(f64::INFINITY, |m, &v| fmin(m, v))
 }
 
 /// The row-wise recurrence (reference for the anti-diagonal kernel).
@@ -465,10 +494,10 @@ pub fn dependent_cdtw(
 }
 
 /// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
-/// by anti-diagonal in lockstep, abandoning (None) as soon as the sum of the curves' partial
-/// lower bounds passes `abandon_above`. Curve k's partial bound after anti-diagonal s is the
-/// smaller of its last two anti-diagonals' min of D(i,j) + max(rows[i+1], cols[j+1]), since its
-/// path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
+/// by anti-diagonal in lockstep, abandoning (None) once the sum of the curves' partial lower
+/// bounds passes `abandon_above` (checked every [`CHECK_EVERY`] anti-diagonals). Curve k's
+/// partial bound after anti-diagonal s is the smaller of anti-diagonals s - 1 and s's min of
+/// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
 /// candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
 /// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
 pub fn cdtw_sum(
@@ -483,6 +512,10 @@ pub fn cdtw_sum(
         CostMode::Squared => lockstep::<2>(pairs, r, abandon_above),
     }
 }
+
+/// [`lockstep`] checks its partial bounds on anti-diagonals s - 1 and s for every s that is a
+/// multiple of this.
+const CHECK_EVERY: usize = 8;
 
 /// The state of one curve pair in [`lockstep`].
 struct Lane<'a> {
@@ -559,6 +592,11 @@ fn lockstep<const C: u8>(
         let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
         let hi = s.min(m - 1).min((s + r) / 2);
         let n = hi + 1 - lo;
+        // The partial bounds are taken on two consecutive anti-diagonals of every
+        // CHECK_EVERY, not on all: a candidate abandons at most that many anti-diagonals
+        // later, and its cells cost half as much in between.
+        let check = s % CHECK_EVERY == 0;
+        let before_check = (s + 1) % CHECK_EVERY == 0;
         let mut total_bound = 0.0;
         for lane in lanes.iter_mut() {
             let Lane {
@@ -573,15 +611,19 @@ fn lockstep<const C: u8>(
                 previous_bound,
             } = lane;
             diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
-            let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
-            total_bound += *weight * fmin(bound, *previous_bound);
-            *previous_bound = bound;
+            if check || before_check {
+                let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
+                if check {
+                    total_bound += *weight * fmin(bound, *previous_bound);
+                }
+                *previous_bound = bound;
+            }
             d0[lo] = f64::INFINITY;
             d0[hi + 2] = f64::INFINITY;
             std::mem::swap(d2, d1);
             std::mem::swap(d1, d0);
         }
-        if total_bound > abandon_bound {
+        if check && total_bound > abandon_bound {
             return None;
         }
     }
