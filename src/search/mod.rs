@@ -9,6 +9,7 @@ pub mod motions;
 pub mod params;
 pub mod scan;
 pub mod subseq;
+mod workers;
 
 pub use index::{MotionFeatures, SearchIndex};
 pub use motions::{MotionSource, Motions};

@@ -5,6 +5,7 @@ use super::best::Best;
 use super::setup::Setup;
 use super::{Match, Outcome, ScanSink, Stage, thread_count};
 use crate::search::dtw::{WIDE, cdtw_wide};
+use crate::search::workers::on_workers;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -21,32 +22,29 @@ pub(super) fn brute_force(
     let chunks: Vec<&[usize]> = candidates.chunks(WIDE).collect();
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<(usize, f64)>> = Mutex::new(Vec::with_capacity(candidates.len()));
-    std::thread::scope(|s| {
-        for _ in 0..thread_count(setup.options.threads).min(chunks.len()) {
-            s.spawn(|| {
-                let mut local = Vec::new();
-                loop {
-                    let at = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(chunk) = chunks.get(at) else { break };
-                    if cancel.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    let totals = chunk_distances(setup, chunk);
-                    for (&c, &d) in chunk.iter().zip(&totals) {
-                        best.offer(Match {
-                            motion: c,
-                            distance: d,
-                            lower_bound: 0.0,
-                        });
-                        local.push((c, d));
-                    }
-                    let n = done.fetch_add(chunk.len(), Ordering::Relaxed) + chunk.len();
-                    sink.progress(n, candidates.len());
-                }
-                if let Ok(mut all) = results.lock() {
-                    all.extend(local);
-                }
-            });
+    let threads = thread_count(setup.options.threads).min(chunks.len());
+    on_workers(threads, || {
+        let mut local = Vec::new();
+        loop {
+            let at = next.fetch_add(1, Ordering::Relaxed);
+            let Some(chunk) = chunks.get(at) else { break };
+            if cancel.load(Ordering::Relaxed) {
+                break;
+            }
+            let totals = chunk_distances(setup, chunk);
+            for (&c, &d) in chunk.iter().zip(&totals) {
+                best.offer(Match {
+                    motion: c,
+                    distance: d,
+                    lower_bound: 0.0,
+                });
+                local.push((c, d));
+            }
+            let n = done.fetch_add(chunk.len(), Ordering::Relaxed) + chunk.len();
+            sink.progress(n, candidates.len());
+        }
+        if let Ok(mut all) = results.lock() {
+            all.extend(local);
         }
     });
     // Whatever no worker reached stays cancelled.

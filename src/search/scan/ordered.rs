@@ -12,6 +12,7 @@ use super::setup::Setup;
 use super::stages::EarlyThreshold;
 use super::{Match, Outcome, QueryKind, ScanSink, Stage, thread_count};
 use crate::search::index::MotionFeatures;
+use crate::search::workers::on_workers;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -131,30 +132,26 @@ fn first_pass(
     let early: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
     {
         let blocks = Mutex::new(bounds.chunks_mut((block * curves).max(1)).enumerate());
-        std::thread::scope(|s| {
-            for _ in 0..threads {
-                s.spawn(|| {
-                    loop {
-                        let next = blocks.lock().ok().and_then(|mut b| b.next());
-                        let Some((b, out)) = next else { break };
-                        let first_slot = b * block;
-                        let leader = block_bounds(setup, pass, candidates, first_slot, out, best);
-                        let Some((total, slot)) = leader else {
-                            continue;
-                        };
-                        let outcome = decide_leader(
-                            setup,
-                            candidates,
-                            (slot, total),
-                            out.get((slot - first_slot) * curves..).unwrap_or(&[]),
-                            best,
-                            cancel,
-                        );
-                        if let (Some(outcome), Ok(mut e)) = (outcome, early.lock()) {
-                            e.push((slot, outcome));
-                        }
-                    }
-                });
+        on_workers(threads, || {
+            loop {
+                let next = blocks.lock().ok().and_then(|mut b| b.next());
+                let Some((b, out)) = next else { break };
+                let first_slot = b * block;
+                let leader = block_bounds(setup, pass, candidates, first_slot, out, best);
+                let Some((total, slot)) = leader else {
+                    continue;
+                };
+                let outcome = decide_leader(
+                    setup,
+                    candidates,
+                    (slot, total),
+                    out.get((slot - first_slot) * curves..).unwrap_or(&[]),
+                    best,
+                    cancel,
+                );
+                if let (Some(outcome), Ok(mut e)) = (outcome, early.lock()) {
+                    e.push((slot, outcome));
+                }
             }
         });
     }
@@ -203,7 +200,7 @@ fn block_bounds(
 }
 
 /// Decides a block's leader at `slot` with first-pass bounds `own` (its curves first) and
-/// weighted total `total`, unless it prunes or the scan is cancelled.
+/// weighted total `total`, unless its first-pass bound prunes or the scan is cancelled.
 fn decide_leader(
     setup: &Setup<'_>,
     candidates: &[usize],
@@ -219,11 +216,19 @@ fn decide_leader(
         return None;
     }
     let candidate = setup.index.motions.get(c)?;
-    // The full second-stage bound, as a visit would have found it: the reported bound does
-    // not depend on which way the candidate came.
+    // The second stage first, as a visit would run it: a leader its bounds rule out needs no
+    // cDTW, and one they pass has every bound complete, so the reported bound does not depend
+    // on which way the candidate came.
     let mut own = own.get(..curves).unwrap_or(&[]).to_vec();
-    setup.tighten(c, candidate, &mut own, f64::INFINITY);
+    let passed = setup.tighten(c, candidate, &mut own, threshold);
     let lower = setup.weighted(&own).max(total);
+    if !passed {
+        return Some(Outcome {
+            stage: Stage::PrunedByBound,
+            lower_bound: lower,
+            distance: None,
+        });
+    }
     Some(decide(setup, best, c, candidate, lower, threshold))
 }
 
@@ -300,23 +305,17 @@ struct Visits<'s, 'a> {
 impl Visits<'_, '_> {
     /// Every visited candidate's outcome, by motion.
     fn run(&self) -> Vec<(usize, Outcome)> {
-        let decided: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
         let threads = thread_count(self.setup.options.threads).min(self.candidates.len());
-        std::thread::scope(|s| {
-            for _ in 0..threads {
-                s.spawn(|| {
-                    let local = if self.wide {
-                        self.worker_wide()
-                    } else {
-                        self.worker()
-                    };
-                    if let Ok(mut all) = decided.lock() {
-                        all.extend(local);
-                    }
-                });
+        on_workers(threads, || {
+            if self.wide {
+                self.worker_wide()
+            } else {
+                self.worker()
             }
-        });
-        decided.into_inner().unwrap_or_default()
+        })
+        .into_iter()
+        .flatten()
+        .collect()
     }
 
     /// One thread's visits, until the order is used up, a bound prunes or the scan is
