@@ -513,9 +513,9 @@ pub fn cdtw_sum(
     }
 }
 
-/// [`lockstep`] checks its partial bounds on anti-diagonals s - 1 and s for every s that is a
-/// multiple of this.
-const CHECK_EVERY: usize = 8;
+/// [`lockstep`] advances each curve this many anti-diagonals at a time and checks the partial
+/// bounds at the end of each such slice.
+const CHECK_EVERY: usize = 16;
 
 /// The state of one curve pair in [`lockstep`].
 struct Lane<'a> {
@@ -588,15 +588,15 @@ fn lockstep<const C: u8>(
             lane
         })
         .collect();
-    for s in 1..=2 * (m - 1) {
-        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-        let hi = s.min(m - 1).min((s + r) / 2);
-        let n = hi + 1 - lo;
-        // The partial bounds are taken on two consecutive anti-diagonals of every
-        // CHECK_EVERY, not on all: a candidate abandons at most that many anti-diagonals
-        // later, and its cells cost half as much in between.
-        let check = s % CHECK_EVERY == 0;
-        let before_check = (s + 1) % CHECK_EVERY == 0;
+    // Each curve advances a slice of CHECK_EVERY anti-diagonals at a time, so that its rolling
+    // anti-diagonals stay in the first-level cache (ten curves' at length 1024 do not); its
+    // partial bound is taken on the slice's last two anti-diagonals, and the candidate
+    // abandons once their weighted sum passes the threshold: at most a slice later than on
+    // every anti-diagonal, with the tails' minima computed on two anti-diagonals in a slice.
+    let last = 2 * (m - 1);
+    let mut start = 1;
+    while start <= last {
+        let end = (start + CHECK_EVERY - 1).min(last);
         let mut total_bound = 0.0;
         for lane in lanes.iter_mut() {
             let Lane {
@@ -610,22 +610,28 @@ fn lockstep<const C: u8>(
                 d0,
                 previous_bound,
             } = lane;
-            diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
-            if check || before_check {
-                let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
-                if check {
-                    total_bound += *weight * fmin(bound, *previous_bound);
+            for s in start..=end {
+                let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+                let hi = s.min(m - 1).min((s + r) / 2);
+                let n = hi + 1 - lo;
+                diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
+                if s + 1 >= end {
+                    let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
+                    if s == end {
+                        total_bound += *weight * fmin(bound, *previous_bound);
+                    }
+                    *previous_bound = bound;
                 }
-                *previous_bound = bound;
+                d0[lo] = f64::INFINITY;
+                d0[hi + 2] = f64::INFINITY;
+                std::mem::swap(d2, d1);
+                std::mem::swap(d1, d0);
             }
-            d0[lo] = f64::INFINITY;
-            d0[hi + 2] = f64::INFINITY;
-            std::mem::swap(d2, d1);
-            std::mem::swap(d1, d0);
         }
-        if check && total_bound > abandon_bound {
+        if total_bound > abandon_bound {
             return None;
         }
+        start = end + 1;
     }
     let mut total = 0.0;
     for lane in &lanes {
