@@ -3,7 +3,9 @@
 # exports SPEC §9's clip or §9 set, then for each length and cost runs, block by block (so the
 # tools alternate and see the same machine load): mocurve cascade on 1 thread, the peer on 1
 # thread, mocurve brute force on 1 thread, mocurve cascade on 2 threads; prints one row of
-# medians (ms per query) per block with the peer's ratio to the 1-thread cascade.
+# medians (ms per query) per block with the peer's ratio to the 1-thread cascade, and how many
+# queries' answers agree (the cascade's nearest motion and distance bit for bit with brute
+# force's on both thread counts, the peer's distance within 1e-9 relative).
 # Usage: bench/peers/ucr.sh MOCURVE DATA PEER [SET [QUERIES [LENGTHS...]]]
 #   e.g. bench/peers/ucr.sh target/release/mocurve ../shared/mocap/bandai1 \
 #        ../shared/peers/ucr_numba.py clip 50 128 256 512 1024
@@ -12,8 +14,17 @@ B=$1; DATA=$2; PEER=$3; SET=${4:-clip}; Q=${5:-50}; shift $(( $# < 5 ? $# : 5 ))
 LENGTHS=${*:-128 256 512 1024}
 TMP=$(mktemp -d); trap 'rm -rf "$TMP"' EXIT
 median() { python3 -c "import json,sys; print(f\"{1000*json.load(open(sys.argv[1]))['seconds_per_query_median']:.2f}\")" "$1"; }
-echo "| set | length | cost | cascade 1 thread | peer 1 thread | peer / cascade | brute force 1 thread | cascade 2 threads |"
-echo "|---|---:|---|---:|---:|---:|---:|---:|"
+agree() { python3 - "$@" <<'PY'
+import json, sys
+c1, c2, n1, peer = (json.load(open(f))['answers'] for f in sys.argv[1:5])
+same = lambda a, b: a['nearest'] == b['nearest'] and a['distance'] == b['distance']
+close = lambda a, b: abs(a['distance'] - b['distance']) <= 1e-9 * max(1.0, abs(b['distance']))
+ok = sum(1 for a, b, c, p in zip(c1, c2, n1, peer) if same(a, c) and same(b, c) and close(p, c))
+print(f"{ok} / {len(n1)}")
+PY
+}
+echo "| set | length | cost | cascade 1 thread | peer 1 thread | peer / cascade | brute force 1 thread | cascade 2 threads | answers agree |"
+echo "|---|---:|---|---:|---:|---:|---:|---:|---:|"
 for L in $LENGTHS; do
   F=$TMP/$SET$L.npy
   "$B" export-curves "$DATA" --set "$SET" --length "$L" --out "$F" > /dev/null
@@ -24,6 +35,7 @@ for L in $LENGTHS; do
     "$B" knn "$F" --bound cascade --cost $cost --queries "$Q" --threads 2 > "$TMP/c2.json"
     c1=$(median "$TMP/c1.json"); p=$(median "$TMP/peer.json")
     ratio=$(python3 -c "print(f'{$p/$c1:.1f}x')")
-    echo "| $SET | $L | $cost | $c1 | $p | $ratio | $(median "$TMP/n1.json") | $(median "$TMP/c2.json") |"
+    answers=$(agree "$TMP/c1.json" "$TMP/c2.json" "$TMP/n1.json" "$TMP/peer.json")
+    echo "| $SET | $L | $cost | $c1 | $p | $ratio | $(median "$TMP/n1.json") | $(median "$TMP/c2.json") | $answers |"
   done
 done
