@@ -1,0 +1,152 @@
+//! The weighted sum of independent cDTWs advanced in lockstep with early abandoning on the
+//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW.
+
+use super::{Tails, cdtw, diagonal_cells, fmin, local, tailed_min};
+use crate::search::params::CostMode;
+
+/// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
+/// by anti-diagonal in lockstep, abandoning (None) once the sum of the curves' partial lower
+/// bounds passes `abandon_above` (checked every [`CHECK_EVERY`] anti-diagonals). Curve k's
+/// partial bound after anti-diagonal s is the smaller of anti-diagonals s - 1 and s's min of
+/// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
+/// candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
+/// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
+pub fn cdtw_sum(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    cost: CostMode,
+    abandon_above: f64,
+) -> Option<f64> {
+    match cost {
+        CostMode::Paper => lockstep::<1>(pairs, r, abandon_above),
+        CostMode::Abs => lockstep::<0>(pairs, r, abandon_above),
+        CostMode::Squared => lockstep::<2>(pairs, r, abandon_above),
+    }
+}
+
+/// [`lockstep`] advances each curve this many anti-diagonals at a time and checks the partial
+/// bounds at the end of each such slice.
+const CHECK_EVERY: usize = 16;
+
+/// The state of one curve pair in [`lockstep`].
+struct Lane<'a> {
+    a: &'a [f64],
+    rev: Vec<f64>,
+    rows: &'a [f64],
+    cols_rev: Vec<f64>,
+    weight: f64,
+    d2: Vec<f64>,
+    d1: Vec<f64>,
+    d0: Vec<f64>,
+    previous_bound: f64,
+}
+
+/// [`cdtw_sum`] for shapes [`lockstep`] does not take: the weighted sum of [`cdtw`]s.
+fn curve_by_curve<const C: u8>(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    abandon_above: f64,
+) -> Option<f64> {
+    let cost = match C {
+        1 => CostMode::Paper,
+        2 => CostMode::Squared,
+        _ => CostMode::Abs,
+    };
+    let mut total = 0.0;
+    for (a, b, w, _) in pairs {
+        total += w * cdtw(a, b, r, cost, f64::INFINITY);
+    }
+    (total <= abandon_above).then_some(total)
+}
+
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
+fn lockstep<const C: u8>(
+    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
+    r: usize,
+    abandon_above: f64,
+) -> Option<f64> {
+    let m = pairs
+        .iter()
+        .map(|(a, b, _, _)| a.len().min(b.len()))
+        .min()
+        .unwrap_or(0);
+    if m == 0
+        || r == 0
+        || pairs
+            .iter()
+            .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
+    {
+        return curve_by_curve::<C>(pairs, r, abandon_above);
+    }
+    // Partial bounds and the final sum round differently: never abandon on rounding alone.
+    let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
+    let mut lanes: Vec<Lane<'_>> = pairs
+        .iter()
+        .map(|&(a, b, weight, tails)| {
+            let mut lane = Lane {
+                a: &a[..m],
+                rev: b[..m].iter().rev().copied().collect(),
+                rows: tails.rows,
+                cols_rev: tails.cols[..=m].iter().rev().copied().collect(),
+                weight,
+                d2: vec![f64::INFINITY; m + 2],
+                d1: vec![f64::INFINITY; m + 2],
+                d0: vec![f64::INFINITY; m + 2],
+                previous_bound: 0.0,
+            };
+            lane.d1[1] = local::<C>(a[0] - b[0], 0.0);
+            lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
+            lane
+        })
+        .collect();
+    // Each curve advances a slice of CHECK_EVERY anti-diagonals at a time, so that its rolling
+    // anti-diagonals stay in the first-level cache (ten curves' at length 1024 do not); its
+    // partial bound is taken on the slice's last two anti-diagonals, and the candidate
+    // abandons once their weighted sum passes the threshold: at most a slice later than on
+    // every anti-diagonal, with the tails' minima computed on two anti-diagonals in a slice.
+    let last = 2 * (m - 1);
+    let mut start = 1;
+    while start <= last {
+        let end = (start + CHECK_EVERY - 1).min(last);
+        let mut total_bound = 0.0;
+        for lane in lanes.iter_mut() {
+            let Lane {
+                a,
+                rev,
+                rows,
+                cols_rev,
+                weight,
+                d2,
+                d1,
+                d0,
+                previous_bound,
+            } = lane;
+            for s in start..=end {
+                let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+                let hi = s.min(m - 1).min((s + r) / 2);
+                let n = hi + 1 - lo;
+                diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
+                if s + 1 >= end {
+                    let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
+                    if s == end {
+                        total_bound += *weight * fmin(bound, *previous_bound);
+                    }
+                    *previous_bound = bound;
+                }
+                d0[lo] = f64::INFINITY;
+                d0[hi + 2] = f64::INFINITY;
+                std::mem::swap(d2, d1);
+                std::mem::swap(d1, d0);
+            }
+        }
+        if total_bound > abandon_bound {
+            return None;
+        }
+        start = end + 1;
+    }
+    let mut total = 0.0;
+    for lane in &lanes {
+        total += lane.weight * lane.d1[m];
+    }
+    (total <= abandon_above).then_some(total)
+}
