@@ -111,30 +111,40 @@ impl<'s> Visits<'s, '_> {
         self.sink.progress(n, self.candidates.len());
     }
 
-    /// The batch's distances (None: abandoned, so above `threshold`), curve by curve. Lane l's
-    /// threshold for curve k is (T - done_l - rest_l) / w_k, rest_l the weighted first-pass
-    /// bounds of curves k + 1.. (each a lower bound of its cDTW): a lane abandons only if
-    /// w_k * d_k > T - done_l - rest_l, so its total is above T. The totals and the partial
-    /// sums round apart, so the threshold gets a margin of 1e-9 relative (far above a sum's
-    /// rounding, which is below 1e-15 relative per term): rounding never abandons. A finished
-    /// lane is the weighted sum of [`crate::search::dtw::cdtw`]s in curve order, as brute force
-    /// sums it.
+    /// The batch's distances (None: abandoned, so above `threshold`), curve by curve, the
+    /// curves whose first-pass bounds are largest over the batch first (UCR Suite's reordering:
+    /// a lane that will abandon crosses its threshold sooner). Lane l's threshold for a curve
+    /// is (T - done_l - rest_l) / w, done_l its weighted cDTWs so far and rest_l the weighted
+    /// first-pass bounds of the curves still to do (each a lower bound of its cDTW): a lane
+    /// abandons only if w * d > T - done_l - rest_l, so its total is above T. The totals and
+    /// the partial sums round apart, so the threshold gets a margin of 1e-9 relative (far above
+    /// a sum's rounding, which is below 1e-15 relative per term): rounding never abandons. A
+    /// finished lane is the weighted sum of [`crate::search::dtw::cdtw`]s in curve order, as
+    /// brute force sums it, whatever order computed them.
     fn wide_totals(&self, batch: &[Waiting<'s>], threshold: f64) -> [Option<f64>; WIDE] {
         let setup = self.setup;
         let margin = 1e-9 * threshold.abs().max(1.0);
-        let mut done = [0.0; WIDE];
-        let mut alive = [true; WIDE];
         let curves = setup.query.curves.len();
-        // The weighted first-pass bounds of lane l's curves after k.
-        let rest = |l: usize, k: usize| -> f64 {
+        let bound = |l: usize, k: usize| -> f64 {
             batch.get(l).map_or(0.0, |(_, _, _, own)| {
-                (k + 1..curves)
-                    .map(|j| setup.weight(j) * own.get(j).copied().unwrap_or(0.0))
-                    .sum()
+                setup.weight(k) * own.get(k).copied().unwrap_or(0.0)
             })
         };
-        for (k, q) in setup.query.curves.iter().enumerate() {
+        let mut order: Vec<(f64, usize)> = (0..curves)
+            .map(|k| ((0..WIDE).map(|l| bound(l, k)).sum(), k))
+            .collect();
+        order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut done = [0.0; WIDE];
+        let mut alive = [true; WIDE];
+        let mut each = vec![[0.0; WIDE]; curves];
+        for (at, &(_, k)) in order.iter().enumerate() {
+            let (Some(q), Some(out)) = (setup.query.curves.get(k), each.get_mut(k)) else {
+                continue;
+            };
             let w = setup.weight(k);
+            // The weighted first-pass bounds of lane l's curves still to do.
+            let rest =
+                |l: usize| -> f64 { order.iter().skip(at + 1).map(|&(_, j)| bound(l, j)).sum() };
             let lanes: [&[f64]; WIDE] = std::array::from_fn(|l| {
                 batch
                     .get(l)
@@ -145,20 +155,26 @@ impl<'s> Visits<'s, '_> {
                 if !alive[l] {
                     -1.0
                 } else if w > 0.0 && threshold.is_finite() {
-                    (threshold - done[l] - rest(l, k) + margin) / w
+                    (threshold - done[l] - rest(l) + margin) / w
                 } else {
                     f64::INFINITY
                 }
             });
-            let d = cdtw_wide(&q.values, lanes, setup.band, setup.options.cost, limits);
+            *out = cdtw_wide(&q.values, lanes, setup.band, setup.options.cost, limits);
             for l in 0..WIDE {
-                alive[l] &= d[l].is_finite();
-                done[l] += w * d[l];
+                alive[l] &= out[l].is_finite();
+                done[l] += w * out[l];
             }
             if !alive.iter().any(|&a| a) {
                 break;
             }
         }
-        std::array::from_fn(|l| alive[l].then_some(done[l]))
+        std::array::from_fn(|l| {
+            alive[l].then(|| {
+                each.iter()
+                    .enumerate()
+                    .fold(0.0, |sum, (k, d)| sum + setup.weight(k) * d[l])
+            })
+        })
     }
 }
