@@ -8,9 +8,12 @@ Each query is a fresh process, timed by /usr/bin/time -v (wall time, peak reside
 with the JSON stats' open_ms and scan_ms. With --index: motions of the saved index as queries
 (`--query-motion`), the cascade and brute force alternated query by query; with --cold the
 index file's pages are dropped from the page cache before each query (posix_fadvise
-DONTNEED on that file only). With --library: the first motion file of each label folder as
-queries, through a cache folder of this script's own (built once, before the timed runs).
-Prints one line per run and the medians; the machine's load average at the start and end.
+DONTNEED on that file only). With --library: --queries motion files spread evenly over the
+library's sorted .bvh files, through a cache folder of this script's own (built once, before
+the timed runs). --repeat R runs each query R times per bound (alternating). Prints one line per
+run, the medians over every run, per query the median of its R runs for each bound and on how
+many queries the cascade's is below brute force's; the machine's load average at the start and
+end.
 """
 
 import argparse
@@ -51,6 +54,7 @@ def main():
     p.add_argument("--library")
     p.add_argument("--cold", action="store_true")
     p.add_argument("--queries", type=int, default=5)
+    p.add_argument("--repeat", type=int, default=1)
     args = p.parse_args()
     print("load average at start:", open("/proc/loadavg").read().split()[:3])
     rows = []
@@ -58,7 +62,7 @@ def main():
         size = os.path.getsize(args.index)
         print(f"index {args.index}: {size / 2**20:.1f} MiB")
         n = None
-        for q in range(args.queries):
+        for q in [q for q in range(args.queries) for _ in range(args.repeat)]:
             for bound in ["cascade", "none"]:
                 motion = (q * 7919 + 13) % (n or 1_000_000_000)
                 if args.cold:
@@ -70,15 +74,14 @@ def main():
                 rows.append((bound, motion, report, wall, rss))
     else:
         cache = tempfile.mkdtemp(prefix="mocurve-costs-")
-        queries = []
-        for root, _, files in sorted(os.walk(args.library)):
-            bvh = sorted(f for f in files if f.endswith(".bvh"))
-            queries += [os.path.join(root, f) for f in bvh[:: max(len(bvh) // 3, 1)]]
-        queries = queries[: args.queries]
+        files = sorted(os.path.join(root, f) for root, _, fs in os.walk(args.library)
+                       for f in fs if f.endswith(".bvh"))
+        count = min(args.queries, len(files))
+        queries = [files[i * len(files) // count] for i in range(count)]
         base = [args.mocurve, "query", "--library", args.library, "--cache-dir", cache,
                 "-k", "1", "--json"]
         run(base + ["--query", queries[0]])  # builds the cache folder's index
-        for q in queries:
+        for q in [q for q in queries for _ in range(args.repeat)]:
             for bound in ["cascade", "none"]:
                 report, wall, rss = run(base + ["--query", q, "--bound", bound])
                 rows.append((bound, os.path.basename(q), report, wall, rss))
@@ -96,6 +99,19 @@ def main():
         print(f"median {bound:<8} open {med(lambda r: r[2]['stats']['open_ms']):7.1f} ms"
               f"  scan {med(lambda r: r[2]['stats']['scan_ms']):7.2f} ms"
               f"  wall {med(lambda r: r[3]):5.2f} s  peak {med(lambda r: r[4]):7.1f} MiB")
+    # Per query, the median of its runs for each bound.
+    per = {}
+    for bound, q, r, _, _ in rows:
+        per.setdefault(q, {}).setdefault(bound, []).append(r["stats"]["scan_ms"])
+    below = 0
+    for q, v in per.items():
+        c, b = statistics.median(v["cascade"]), statistics.median(v["none"])
+        below += c < b
+        if args.repeat > 1:
+            print(f"query {str(q):<40} scan_ms median of {args.repeat}: cascade {c:7.2f}"
+                  f"  brute force {b:7.2f}")
+    print(f"cascade's scan_ms below brute force's on {below} of {len(per)} queries"
+          + (f" (medians of {args.repeat} runs each)" if args.repeat > 1 else ""))
     # Same answers from both bounds, query by query.
     by_query = {}
     for bound, q, r, _, _ in rows:
