@@ -209,6 +209,11 @@ fn check_query(
         return Err(SearchError::EmptyLibrary);
     }
     let curves = index.curve_names.len();
+    if curves == 0 {
+        return Err(SearchError::Parameter(
+            "the index has no curves to compare".into(),
+        ));
+    }
     if query.curve_count() != curves {
         return Err(SearchError::CurveMismatch {
             query: format!("{} curves", query.curve_count()),
@@ -264,6 +269,35 @@ impl ScanStats {
             abandoned: count(Stage::Abandoned),
             pruning_power: (searched - full_dtw.min(searched)) as f64 / searched as f64,
             elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::params::IndexParams;
+
+    #[test]
+    fn an_index_without_curves_is_an_error_for_every_mode() {
+        let none = || MotionFeatures { curves: Vec::new() };
+        let index =
+            SearchIndex::from_motions(IndexParams::default(), Vec::new(), vec![none(), none()]);
+        for bound in [
+            BoundMode::None,
+            BoundMode::Cascade,
+            BoundMode::Keogh,
+            BoundMode::LowePaper,
+        ] {
+            let options = ScanOptions {
+                bound,
+                ..ScanOptions::default()
+            };
+            let result = scan(&index, &none(), &options, &AtomicBool::new(false), &NoSink);
+            assert!(
+                matches!(&result, Err(SearchError::Parameter(m)) if m.contains("no curves")),
+                "{bound:?}: {result:?}"
+            );
         }
     }
 }

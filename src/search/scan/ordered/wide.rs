@@ -2,7 +2,8 @@
 //! candidates to visit, bounds prune little and most cDTWs run to the end or abandon late, so
 //! the visits go `WIDE` candidates at a time through [`cdtw_wide`], curve by curve, each lane
 //! abandoning on its own sum: the curves done, plus the current curve's partial cDTW, plus the
-//! remaining curves' first-pass bounds, against the k-th best of the moment.
+//! remaining curves' bounds (the first pass's, raised by the visit bounds), against the k-th
+//! best of the moment; the curves with the largest bounds go first.
 
 use super::{Visits, decide};
 use crate::search::dtw::{WIDE, cdtw_wide};
@@ -112,10 +113,10 @@ impl<'s> Visits<'s, '_> {
     }
 
     /// The batch's distances (None: abandoned, so above `threshold`), curve by curve, the
-    /// curves whose first-pass bounds are largest over the batch first (UCR Suite's reordering:
+    /// curves whose bounds are largest over the batch first (UCR Suite's reordering:
     /// a lane that will abandon crosses its threshold sooner). Lane l's threshold for a curve
     /// is (T - done_l - rest_l) / w, done_l its weighted cDTWs so far and rest_l the weighted
-    /// first-pass bounds of the curves still to do (each a lower bound of its cDTW): a lane
+    /// bounds of the curves still to do (each a lower bound of its cDTW): a lane
     /// abandons only if w * d > T - done_l - rest_l, so its total is above T. The totals and
     /// the partial sums round apart, so the threshold gets a margin of 1e-9 relative (far above
     /// a sum's rounding, which is below 1e-15 relative per term): rounding never abandons. A
@@ -142,7 +143,7 @@ impl<'s> Visits<'s, '_> {
                 continue;
             };
             let w = setup.weight(k);
-            // The weighted first-pass bounds of lane l's curves still to do.
+            // The weighted bounds of lane l's curves still to do.
             let rest =
                 |l: usize| -> f64 { order.iter().skip(at + 1).map(|&(_, j)| bound(l, j)).sum() };
             let lanes: [&[f64]; WIDE] = std::array::from_fn(|l| {
