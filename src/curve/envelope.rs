@@ -84,8 +84,10 @@ impl Envelope {
     }
 
     /// The envelope of the same curve for `radius`, from this one in one branch-free pass,
-    /// equal to [`Envelope::new`] for it, when `radius` is in [R, 3R + 1] (R this radius) and no
-    /// value is NaN; None otherwise. The window [i - T, i + T] is the union of the windows of
+    /// equal to [`Envelope::new`] for it when `radius` is in [R, 3R + 1] (R this radius) and the
+    /// curve has no NaN; None when `radius` is outside that range or this envelope holds a NaN
+    /// (an envelope built from a curve with NaN need not, so the curve's own check is the
+    /// caller's: every curve the search builds is finite). The window [i - T, i + T] is the union of the windows of
     /// radius R centred at i - d, i and i + d (d = T - R; they leave no gap while d <= 2R + 1),
     /// a centre clipped to the curve covering no more than the clipped window: so the widest of
     /// the three is the widened envelope. Chains of radii 0, 1, 3, 7, ... (the time-aware
@@ -93,7 +95,7 @@ impl Envelope {
     pub fn widened(&self, radius: usize) -> Option<Self> {
         let r = self.radius;
         let m = self.upper.len();
-        if radius < r || radius > 3 * r + 1 || self.lower.len() != m {
+        if radius < r || radius > r.saturating_mul(3).saturating_add(1) || self.lower.len() != m {
             return None;
         }
         // A fold rather than `any`: it vectorises (this runs once per level of every query).
@@ -122,8 +124,13 @@ impl Envelope {
 /// out[i] = the best of v[i - d], v[i], v[i + d], the outer indices clipped to the curve.
 fn widen(v: &[f64], d: usize, better: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
     let m = v.len();
-    let at = |i: usize| better(better(v[i.saturating_sub(d)], v[i]), v[(i + d).min(m - 1)]);
-    if 2 * d >= m {
+    let at = |i: usize| {
+        better(
+            better(v[i.saturating_sub(d)], v[i]),
+            v[i.saturating_add(d).min(m - 1)],
+        )
+    };
+    if d.saturating_mul(2) >= m {
         return (0..m).map(at).collect();
     }
     let mut out = Vec::with_capacity(m);

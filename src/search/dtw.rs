@@ -208,13 +208,15 @@ fn smallest(values: &[f64]) -> f64 {
 }
 
 /// The smallest D(i, j) + max(rows[i + 1], cols[j + 1]) over the cells `out` of anti-diagonal
-/// `s` starting at cell `lo`; cols[j + 1] is cols_rev[m - 1 - s + i]. Eight running minima,
-/// as in [`smallest`].
+/// `s` starting at cell `lo`; cols[j + 1] is cols_rev[m - 1 + i - s] (j = s - i <= m - 1, so
+/// it never goes below 0; taken as (m - 1 + i) - s, since m - 1 - s is negative past the main
+/// anti-diagonal). Eight running minima, as in [`smallest`].
 #[inline(always)]
 fn tailed_min(out: &[f64], rows: &[f64], cols_rev: &[f64], m: usize, s: usize, lo: usize) -> f64 {
     let n = out.len();
     let rr = &rows[lo + 1..lo + 1 + n];
-    let cc = &cols_rev[m - 1 - s + lo..m - 1 - s + lo + n];
+    let first = (m - 1 + lo).saturating_sub(s);
+    let cc = &cols_rev[first..first + n];
     let term = |v: f64, x: f64, y: f64| v + if x > y { x } else { y };
     let mut acc = [f64::INFINITY; 8];
     let full = n / 8 * 8;

@@ -8,8 +8,8 @@ use crate::search::params::CostMode;
 /// by anti-diagonal in lockstep, abandoning (None) once the sum of the curves' partial lower
 /// bounds passes `abandon_above` (checked every [`CHECK_EVERY`] anti-diagonals). Curve k's
 /// partial bound after anti-diagonal s is the smaller of anti-diagonals s - 1 and s's min of
-/// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the sum, rather than curve after curve, stops a
-/// candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
+/// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the
+/// sum, rather than curve after curve, stops a candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
 /// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
 pub fn cdtw_sum(
     pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
