@@ -11,13 +11,6 @@ use mocurve::library::{Library, LoadOptions};
 use mocurve::search::{IndexParams, SearchIndex};
 use std::path::Path;
 
-const SOME: [&str; 4] = [
-    "walk_normal_001.bvh",
-    "run_fast_001.bvh",
-    "bow_slow_001.bvh",
-    "kick_big_001.bvh",
-];
-
 fn listing(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -31,7 +24,7 @@ fn listing(dir: &Path) -> Vec<String> {
 fn a_warm_open_reuses_everything_and_equals_a_fresh_load() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    common::write_demo_files(data.path(), &SOME);
+    common::write_demo_files(data.path(), &common::SOME_DEMO);
     let before = listing(data.path());
     let cache = FeatureCache::new(cache_dir.path());
     let params = IndexParams::default();
@@ -79,7 +72,7 @@ fn a_warm_open_reuses_everything_and_equals_a_fresh_load() {
 fn changed_new_deleted_and_broken_clips_are_picked_up() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    common::write_demo_files(data.path(), &SOME);
+    common::write_demo_files(data.path(), &common::SOME_DEMO);
     std::fs::write(data.path().join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n").unwrap();
     let cache = FeatureCache::new(cache_dir.path());
     let params = IndexParams::default();
@@ -122,7 +115,7 @@ fn changed_new_deleted_and_broken_clips_are_picked_up() {
 fn two_writers_at_once_never_leave_a_broken_index() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    common::write_demo_files(data.path(), &SOME);
+    common::write_demo_files(data.path(), &common::SOME_DEMO);
     let cache = FeatureCache::new(cache_dir.path());
     let file = cache.file_for(data.path());
     std::thread::scope(|s| {

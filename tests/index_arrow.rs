@@ -14,13 +14,6 @@ use mocurve::search::{BoundMode, NoSink, QueryKind, ScanOptions, SearchIndex, sc
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-const SOME: [&str; 4] = [
-    "walk_normal_001.bvh",
-    "run_fast_001.bvh",
-    "bow_slow_001.bvh",
-    "kick_big_001.bvh",
-];
-
 fn demo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo")
 }
@@ -42,7 +35,7 @@ fn replace_all(bytes: &mut [u8], from: &[u8], to: &[u8]) -> usize {
 fn a_damaged_index_is_detected_and_rebuilt() {
     let data = tempfile::tempdir().unwrap();
     let cache_dir = tempfile::tempdir().unwrap();
-    common::write_demo_files(data.path(), &SOME);
+    common::write_demo_files(data.path(), &common::SOME_DEMO);
     let cache = FeatureCache::new(cache_dir.path());
     let params = mocurve::search::IndexParams::default();
     let good = cache

@@ -188,6 +188,7 @@ fn by_blocks(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::SplitMix64;
 
     #[test]
     fn matches_the_definition_for_every_radius() {
@@ -209,19 +210,16 @@ mod tests {
         assert!(Envelope::new(&[], 3).is_empty());
     }
 
+    /// A random curve of `m` samples among `distinct` values: ties on purpose.
+    fn few_values(rng: &mut SplitMix64, m: usize, distinct: usize) -> Vec<f64> {
+        (0..m).map(|_| rng.below(distinct) as f64 - 5.0).collect()
+    }
+
     #[test]
     fn the_blocks_and_the_deques_agree() {
-        let mut state = 7u64;
+        let mut rng = SplitMix64::new(7);
         for m in [1, 2, 3, 17, 128, 301] {
-            let curve: Vec<f64> = (0..m)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    // Ties on purpose: few distinct values.
-                    ((state >> 33) % 23) as f64 - 5.0
-                })
-                .collect();
+            let curve = few_values(&mut rng, m, 23);
             for r in [0, 1, 4, 25, m, 3 * m] {
                 let blocks = Envelope::new(&curve, r);
                 let mut deques = Envelope::default();
@@ -237,16 +235,9 @@ mod tests {
 
     #[test]
     fn a_widened_envelope_equals_a_new_one_for_every_radius_it_reaches() {
-        let mut state = 11u64;
+        let mut rng = SplitMix64::new(11);
         for m in [1, 2, 3, 9, 64, 257] {
-            let curve: Vec<f64> = (0..m)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((state >> 33) % 19) as f64 - 7.0
-                })
-                .collect();
+            let curve = few_values(&mut rng, m, 19);
             for r in [0, 1, 2, 5, 20, m] {
                 let e = Envelope::new(&curve, r);
                 for to in r..=3 * r + 1 {

@@ -78,6 +78,14 @@ pub fn mocurve(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Four clips of the embedded demo library, of four actions.
+pub const SOME_DEMO: [&str; 4] = [
+    "walk_normal_001.bvh",
+    "run_fast_001.bvh",
+    "bow_slow_001.bvh",
+    "kick_big_001.bvh",
+];
+
 /// Writes the named files of the embedded demo library into `dir`.
 pub fn write_demo_files(dir: &std::path::Path, names: &[&str]) {
     for name in names {

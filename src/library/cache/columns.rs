@@ -10,9 +10,10 @@ use super::format::{VERSION, format_tag};
 use crate::curve::BoneAngleCurves;
 use crate::search::SearchIndex;
 use crate::search::index::FirstPass;
+use arrow_array::types::{ArrowPrimitiveType, Float64Type, UInt16Type};
 use arrow_array::{
-    ArrayRef, FixedSizeListArray, Float64Array, LargeListArray, RecordBatch, StringArray,
-    UInt16Array, UInt64Array,
+    ArrayRef, FixedSizeListArray, Float64Array, LargeListArray, PrimitiveArray, RecordBatch,
+    StringArray, UInt64Array,
 };
 use arrow_buffer::OffsetBuffer;
 use arrow_ipc::writer::FileWriter;
@@ -189,20 +190,22 @@ fn part<T: Copy>(all: &[T], rows: std::ops::Range<usize>, width: usize, fill: T)
 }
 
 fn fixed_f64(values: Vec<f64>, width: usize) -> (ArrayRef, u64) {
-    let sum = Checksum::of(&le_bytes(&values, f64::to_le_bytes));
-    let field = Arc::new(Field::new("item", DataType::Float64, false));
-    let child = Arc::new(Float64Array::from(values));
-    let w = i32::try_from(width).unwrap_or(i32::MAX);
-    (
-        Arc::new(FixedSizeListArray::new(field, w, child, None)),
-        sum,
-    )
+    fixed_column::<Float64Type, 8>(values, width, f64::to_le_bytes)
 }
 
 fn fixed_u16(values: Vec<u16>, width: usize) -> (ArrayRef, u64) {
-    let sum = Checksum::of(&le_bytes(&values, u16::to_le_bytes));
-    let field = Arc::new(Field::new("item", DataType::UInt16, false));
-    let child = Arc::new(UInt16Array::from(values));
+    fixed_column::<UInt16Type, 2>(values, width, u16::to_le_bytes)
+}
+
+/// A column of `width` values of `T` per motion, and the checksum of its data buffer.
+fn fixed_column<T: ArrowPrimitiveType, const N: usize>(
+    values: Vec<T::Native>,
+    width: usize,
+    to: fn(T::Native) -> [u8; N],
+) -> (ArrayRef, u64) {
+    let sum = Checksum::of(&le_bytes(&values, to));
+    let field = Arc::new(Field::new("item", T::DATA_TYPE, false));
+    let child = Arc::new(PrimitiveArray::<T>::new(values.into(), None));
     let w = i32::try_from(width).unwrap_or(i32::MAX);
     (
         Arc::new(FixedSizeListArray::new(field, w, child, None)),
