@@ -275,15 +275,31 @@ impl Setup<'_> {
         out: &mut [f64],
         stop_at: f64,
     ) {
-        let means = self.stages.segment_means();
-        let total = self.summary_level(pass, c, out, means);
-        let Some(means) = means else {
-            return;
-        };
-        if self.prunes(total, stop_at) {
-            return;
+        let total = self.summary_bounds(pass, c, out);
+        self.finer_bounds(pass, c, out, total, stop_at);
+    }
+
+    /// The summary level of [`Setup::first_pass_bounds`] alone: every curve's LB_Kim raised by
+    /// the summary segment means; returns the weighted total.
+    pub(super) fn summary_bounds(&self, pass: &FirstPass, c: usize, out: &mut [f64]) -> f64 {
+        self.summary_level(pass, c, out, self.stages.segment_means())
+    }
+
+    /// The finer level of [`Setup::first_pass_bounds`] on top of [`Setup::summary_bounds`]'
+    /// `out` (weighted total `total`): nothing when that already prunes against `stop_at`.
+    pub(super) fn finer_bounds(
+        &self,
+        pass: &FirstPass,
+        c: usize,
+        out: &mut [f64],
+        total: f64,
+        stop_at: f64,
+    ) {
+        if let Some(means) = self.stages.segment_means()
+            && !self.prunes(total, stop_at)
+        {
+            self.fine_level(pass, c, out, means, stop_at);
         }
-        self.fine_level(pass, c, out, means, stop_at);
     }
 
     /// LB_Kim of candidate `c`'s curve `curve`, or None when the query or the table has no
@@ -432,161 +448,4 @@ impl Setup<'_> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rng::SplitMix64;
-    use crate::search::bounds::{EnvelopeSteps, SegmentMeans, lb_keogh, lb_keogh_steps};
-    use crate::search::dtw::cdtw;
-    use crate::search::index::{CurveFeatures, SearchIndex};
-    use crate::search::params::{BoundMode, CostMode, IndexParams};
-    use crate::search::scan::ScanOptions;
-
-    const COSTS: [CostMode; 3] = [CostMode::Paper, CostMode::Abs, CostMode::Squared];
-
-    fn walk(rng: &mut SplitMix64, m: usize, scale: f64, shift: f64) -> Vec<f64> {
-        let mut x = shift;
-        (0..m)
-            .map(|_| {
-                x += (rng.below(2001) as f64 / 1000.0 - 1.0) * scale;
-                x
-            })
-            .collect()
-    }
-
-    /// An index of `n` motions of three curves, and a query, at magnitudes `scale` and `shift`.
-    fn index(seed: u64, m: usize, scale: f64, shift: f64) -> (SearchIndex, MotionFeatures) {
-        let params = IndexParams {
-            length: m,
-            ..IndexParams::default()
-        };
-        let mut rng = SplitMix64::new(seed);
-        let motion = |rng: &mut SplitMix64| MotionFeatures {
-            curves: (0..3)
-                .map(|_| CurveFeatures::new(walk(rng, m, scale, shift), &params))
-                .collect(),
-        };
-        let query = motion(&mut rng);
-        let motions = (0..40).map(|_| motion(&mut rng)).collect();
-        let names = vec!["a".into(), "b".into(), "c".into()];
-        (SearchIndex::from_motions(params, names, motions), query)
-    }
-
-    /// Room for rounding, relative to the larger side.
-    fn below(bound: f64, of: f64) -> bool {
-        bound <= of + 1e-9 * of.abs().max(1.0)
-    }
-
-    #[test]
-    fn the_tables_bounds_stay_below_exact_lb_keogh() {
-        for (seed, m, scale, shift) in [(1, 64, 3.0, 0.0), (2, 37, 1e-6, 5e6), (3, 100, 1e5, -1e3)]
-        {
-            let (index, query) = index(seed, m, scale, shift);
-            let pass = index.first_pass();
-            assert!(pass.step > 0.0);
-            for c in 0..index.len() {
-                for (k, (q, cf)) in query
-                    .curves
-                    .iter()
-                    .zip(&index.motions[c].curves)
-                    .enumerate()
-                {
-                    let at = c * pass.curves + k;
-                    assert_eq!(pass.ends[2 * at], cf.values[0]);
-                    assert_eq!(pass.ends[2 * at + 1], cf.values[m - 1]);
-                    for cost in COSTS {
-                        let on_query = lb_keogh(&q.envelope, &cf.values, cost, f64::INFINITY);
-                        let on_candidate = lb_keogh(&cf.envelope, &q.values, cost, f64::INFINITY);
-                        let steps = EnvelopeSteps::new(&q.envelope, pass.origin, pass.step);
-                        let values = &pass.values[at * m..(at + 1) * m];
-                        let from_steps = lb_keogh_steps(values, &steps, cost);
-                        assert!(below(from_steps, on_query), "{from_steps} > {on_query}");
-                        let parts = [
-                            (SEGMENT, pass.segments, &pass.mean, &pass.upper, &pass.lower),
-                            (
-                                SUMMARY,
-                                pass.summary_segments,
-                                &pass.summary_mean,
-                                &pass.summary_upper,
-                                &pass.summary_lower,
-                            ),
-                        ];
-                        for (width, n, mean, upper, lower) in parts {
-                            let means = SegmentMeans::new(
-                                &q.values,
-                                &q.envelope,
-                                width,
-                                pass.origin,
-                                pass.step,
-                            );
-                            let span = at * n..(at + 1) * n;
-                            let b = lb_segment_means(
-                                &means,
-                                &mean[span.clone()],
-                                &upper[span.clone()],
-                                &lower[span],
-                                cost,
-                            );
-                            assert!(
-                                below(b, on_query.max(on_candidate)),
-                                "{cost:?} width {width}: {b}"
-                            );
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn the_first_pass_bounds_stay_below_each_curves_cdtw_and_stop_early() {
-        let (index, query) = index(4, 48, 5.0, 0.0);
-        for cost in COSTS {
-            for bound in [BoundMode::Cascade, BoundMode::Kim] {
-                let options = ScanOptions {
-                    bound,
-                    cost,
-                    ..ScanOptions::default()
-                };
-                let setup = Setup::new(&index, &query, &options, vec![1.0; 3]);
-                let pass = index.first_pass();
-                for c in 0..index.len() {
-                    let mut full = vec![0.0; 3];
-                    setup.first_pass_bounds(pass, c, &mut full, f64::INFINITY);
-                    for (k, b) in full.iter().enumerate() {
-                        let d = cdtw(
-                            &query.curves[k].values,
-                            &index.motions[c].curves[k].values,
-                            index.params.band(),
-                            cost,
-                            f64::INFINITY,
-                        );
-                        assert!(below(*b, d), "{bound:?} {cost:?}: {b} > {d}");
-                    }
-                    let total: f64 = full.iter().sum();
-                    let mut partial = vec![0.0; 3];
-                    setup.first_pass_bounds(pass, c, &mut partial, total / 2.0);
-                    assert!(partial.iter().zip(&full).all(|(p, f)| p <= f));
-                    assert!(
-                        partial.iter().sum::<f64>() >= total / 2.0,
-                        "stops only once it prunes"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn values_that_do_not_fit_keep_only_lb_kims_ends() {
-        let (index, _) = index(5, 16, 1.0, 0.0);
-        let mut motions = index.motions.to_vec();
-        motions[3].curves[1].values[4] = f64::INFINITY;
-        let index = SearchIndex::from_motions(index.params, index.curve_names.clone(), motions);
-        let pass = index.first_pass();
-        assert_eq!(pass.step, 0.0);
-        assert_eq!(
-            pass.ends[2 * 3 * 3 + 2],
-            index.motions[3].curves[1].values[0]
-        );
-        assert!(pass.upper.iter().all(|&u| u == u16::MAX) && pass.lower.iter().all(|&l| l == 0));
-    }
-}
+mod tests;

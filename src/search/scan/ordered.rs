@@ -23,11 +23,15 @@ mod wide;
 /// bounds prune little, so lanes of full cDTWs beat one early-abandoning cDTW at a time).
 const WIDE_VISITS_SHARE: f64 = 0.25;
 
+/// The first pass's pilots are the k smallest finer bounds among the candidates with the
+/// this-many-times-k smallest summary bounds.
+const PILOT_POOL: usize = 8;
+
 /// Candidates per block of the first pass, at most.
 const FIRST_PASS_BLOCK: usize = 2048;
 
 /// The candidates' per-curve bounds after the first pass, and the outcomes of the candidates
-/// decided during it (the blocks' leaders), by slot in the candidate list.
+/// decided during it (the pilots), by slot in the candidate list.
 struct FirstPassBounds {
     /// [slot][curve].
     bounds: Vec<f64>,
@@ -112,8 +116,7 @@ pub(super) fn ordered_scan(
 
 /// The first pass: per-curve ordering bounds for every candidate, in parallel, a block of
 /// candidates at a time, each stopping once it prunes against the threshold of the moment.
-/// With [`EarlyThreshold::BlockLeaders`] the most promising candidate of each block is
-/// decided at once: its distance lowers the threshold the later blocks stop at.
+/// With [`EarlyThreshold::Pilots`] and the table, in two rounds ([`first_pass_with_pilots`]).
 fn first_pass(
     setup: &Setup<'_>,
     pass: Option<&FirstPass>,
@@ -121,87 +124,152 @@ fn first_pass(
     best: &Best,
     cancel: &AtomicBool,
 ) -> FirstPassBounds {
-    let curves = setup.index.curve_names.len();
+    let curves = setup.index.curve_names.len().max(1);
     let threads = thread_count(setup.options.threads);
     // Blocks small enough that every thread has several in a small library.
     let block = candidates
         .len()
         .div_ceil(4 * threads)
         .clamp(16, FIRST_PASS_BLOCK);
+    if let (Some(pass), EarlyThreshold::Pilots) = (pass, setup.stages.early) {
+        return first_pass_with_pilots(setup, pass, candidates, best, cancel, block);
+    }
     let mut bounds = vec![0.0; candidates.len() * curves];
-    let early: Mutex<Vec<(usize, Outcome)>> = Mutex::new(Vec::new());
     {
-        let blocks = Mutex::new(bounds.chunks_mut((block * curves).max(1)).enumerate());
+        let blocks = Mutex::new(bounds.chunks_mut(block * curves).enumerate());
         on_workers(threads, || {
             loop {
                 let next = blocks.lock().ok().and_then(|mut b| b.next());
                 let Some((b, out)) = next else { break };
-                let first_slot = b * block;
-                let leader = block_bounds(setup, pass, candidates, first_slot, out, best);
-                let Some((total, slot)) = leader else {
-                    continue;
-                };
-                let outcome = decide_leader(
-                    setup,
-                    candidates,
-                    (slot, total),
-                    out.get((slot - first_slot) * curves..).unwrap_or(&[]),
-                    best,
-                    cancel,
-                );
-                if let (Some(outcome), Ok(mut e)) = (outcome, early.lock()) {
-                    e.push((slot, outcome));
+                let stop = best.threshold();
+                for (i, out) in out.chunks_mut(curves).enumerate() {
+                    let Some(&c) = candidates.get(b * block + i) else {
+                        break;
+                    };
+                    match pass {
+                        Some(pass) => setup.first_pass_bounds(pass, c, out, stop),
+                        None => {
+                            if let Some(f) = setup.index.motions.get(c) {
+                                setup.feature_bounds(f, out);
+                            }
+                        }
+                    }
                 }
             }
         });
     }
     FirstPassBounds {
         bounds,
-        early: early.into_inner().unwrap_or_default(),
+        early: Vec::new(),
     }
 }
 
-/// The bounds of one block, whose first candidate is at `first_slot`, into `out`. Returns the
-/// block's most promising candidate (its weighted bound and slot) when the stages decide
-/// block leaders.
-fn block_bounds(
+/// The first pass with [`EarlyThreshold::Pilots`] from the table, in two rounds: the summary
+/// level for every candidate (cheap); then the pilots decided at once: of the
+/// [`PILOT_POOL`] x k candidates with the smallest summary bounds, the k with the smallest
+/// finer bounds (for k nearest); then the finer level for every other candidate, which
+/// already stops at a threshold from a real distance. (Deciding the most promising candidate
+/// of each block as it was reached, the pass before, spent a full cDTW on a poor first
+/// choice more often: docs/results.md §4.)
+fn first_pass_with_pilots(
     setup: &Setup<'_>,
-    pass: Option<&FirstPass>,
+    pass: &FirstPass,
     candidates: &[usize],
-    first_slot: usize,
-    out: &mut [f64],
     best: &Best,
-) -> Option<(f64, usize)> {
-    let curves = setup.index.curve_names.len();
-    let leaders = setup.stages.early == EarlyThreshold::BlockLeaders && pass.is_some();
-    let stop = best.threshold();
-    let mut most: Option<(f64, usize)> = None;
-    for (i, out) in out.chunks_mut(curves.max(1)).enumerate() {
-        let slot = first_slot + i;
-        let Some(&c) = candidates.get(slot) else {
-            break;
-        };
-        match pass {
-            Some(pass) => setup.first_pass_bounds(pass, c, out, stop),
-            None => {
-                if let Some(f) = setup.index.motions.get(c) {
-                    setup.feature_bounds(f, out);
+    cancel: &AtomicBool,
+    block: usize,
+) -> FirstPassBounds {
+    let curves = setup.index.curve_names.len().max(1);
+    let threads = thread_count(setup.options.threads);
+    let n = candidates.len();
+    let mut bounds = vec![0.0; n * curves];
+    let mut totals = vec![0.0; n];
+    {
+        let blocks = Mutex::new(
+            bounds
+                .chunks_mut(block * curves)
+                .zip(totals.chunks_mut(block))
+                .enumerate(),
+        );
+        on_workers(threads, || {
+            loop {
+                let next = blocks.lock().ok().and_then(|mut b| b.next());
+                let Some((b, (out, totals))) = next else {
+                    break;
+                };
+                for (i, (out, total)) in out.chunks_mut(curves).zip(totals).enumerate() {
+                    if let Some(&c) = candidates.get(b * block + i) {
+                        *total = setup.summary_bounds(pass, c, out);
+                    }
                 }
             }
-        }
-        if leaders {
-            let total = setup.weighted(out);
-            if most.is_none_or(|(t, _)| total < t) {
-                most = Some((total, slot));
-            }
+        });
+    }
+    let neighbours = match setup.options.kind {
+        QueryKind::Nearest(k) => k,
+        QueryKind::Range => 0,
+    };
+    let by_bound = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let mut pool: Vec<(f64, usize)> = totals.iter().copied().zip(0..).collect();
+    let size = (PILOT_POOL * neighbours).min(n);
+    if size > 0 && size < n {
+        pool.select_nth_unstable_by(size - 1, by_bound);
+    }
+    pool.truncate(size);
+    // The pool's finer bounds are done here: the second round skips it.
+    let mut in_pool = vec![false; n];
+    for (total, slot) in pool.iter_mut() {
+        let (Some(&c), Some(own)) = (
+            candidates.get(*slot),
+            bounds.get_mut(*slot * curves..(*slot + 1) * curves),
+        ) else {
+            continue;
+        };
+        setup.finer_bounds(pass, c, own, *total, f64::INFINITY);
+        *total = setup.weighted(own);
+        if let (Some(t), Some(p)) = (totals.get_mut(*slot), in_pool.get_mut(*slot)) {
+            (*t, *p) = (*total, true);
         }
     }
-    most
+    pool.sort_unstable_by(by_bound);
+    let mut early = Vec::new();
+    for &(total, slot) in pool.iter().take(neighbours) {
+        let own = bounds
+            .get(slot * curves..(slot + 1) * curves)
+            .unwrap_or(&[]);
+        if let Some(outcome) = decide_pilot(setup, candidates, (slot, total), own, best, cancel) {
+            early.push((slot, outcome));
+        }
+    }
+    let stop = best.threshold();
+    {
+        let blocks = Mutex::new(
+            bounds
+                .chunks_mut(block * curves)
+                .zip(totals.chunks(block).zip(in_pool.chunks(block)))
+                .enumerate(),
+        );
+        on_workers(threads, || {
+            loop {
+                let next = blocks.lock().ok().and_then(|mut b| b.next());
+                let Some((b, (out, (totals, in_pool)))) = next else {
+                    break;
+                };
+                let rows = out.chunks_mut(curves).zip(totals.iter().zip(in_pool));
+                for (i, (own, (&total, &done))) in rows.enumerate() {
+                    if let (Some(&c), false) = (candidates.get(b * block + i), done) {
+                        setup.finer_bounds(pass, c, own, total, stop);
+                    }
+                }
+            }
+        });
+    }
+    FirstPassBounds { bounds, early }
 }
 
-/// Decides a block's leader at `slot` with first-pass bounds `own` (its curves first) and
+/// Decides a pilot at `slot` with first-pass bounds `own` (its curves first) and
 /// weighted total `total`, unless its first-pass bound prunes or the scan is cancelled.
-fn decide_leader(
+fn decide_pilot(
     setup: &Setup<'_>,
     candidates: &[usize],
     (slot, total): (usize, f64),
@@ -216,7 +284,7 @@ fn decide_leader(
         return None;
     }
     let candidate = setup.index.motions.get(c)?;
-    // The second stage first, as a visit would run it: a leader its bounds rule out needs no
+    // The second stage first, as a visit would run it: a pilot its bounds rule out needs no
     // cDTW, and one they pass has every bound complete, so the reported bound does not depend
     // on which way the candidate came.
     let mut own = own.get(..curves).unwrap_or(&[]).to_vec();

@@ -34,9 +34,9 @@ pub(super) enum EarlyThreshold {
     None,
     /// From a sample of the first-pass bounds, before the pass.
     Sampled,
-    /// Each block of the first pass computes its most promising candidate at once, so that
-    /// the later blocks' bounds stop early.
-    BlockLeaders,
+    /// The first pass decides its most promising candidates (the pilots) once it has the
+    /// cheap summary bounds of all, so that the finer bounds stop early.
+    Pilots,
 }
 
 /// A bound a visit raises the candidate's per-curve bounds with.
@@ -92,7 +92,7 @@ impl Stages {
                 Self {
                     order,
                     early: if nearest {
-                        EarlyThreshold::BlockLeaders
+                        EarlyThreshold::Pilots
                     } else {
                         EarlyThreshold::None
                     },
@@ -207,7 +207,7 @@ mod tests {
         let mut options = ScanOptions::default();
         let stages = Stages::new(&index, &query, &options);
         assert!(matches!(stages.order, OrderBound::TableSegments(_)));
-        assert_eq!(stages.early, EarlyThreshold::BlockLeaders);
+        assert_eq!(stages.early, EarlyThreshold::Pilots);
         assert_eq!(
             visits(&stages),
             ["on query (steps)", "time-aware", "on candidate"]
