@@ -73,17 +73,37 @@ fn diagonal<const C: u8>(a: &[f64], b: &[f64], r: usize, abandon_above: f64) -> 
         }
         return sum;
     }
+    // A radius past the last row bands nothing more (and keeps the band terms small).
+    let r = r.min(m - 1);
     SCRATCH.with(|cell| {
         let mut scratch = cell.borrow_mut();
-        let Scratch { rev, d2, d1, d0 } = &mut *scratch;
-        diagonal_in::<C>(a, b, r, abandon_above, rev, d2, d1, d0)
+        let Scratch {
+            padded,
+            rev,
+            terms,
+            d2,
+            d1,
+            d0,
+        } = &mut *scratch;
+        if terms.as_ref().is_none_or(|(rc, _)| *rc != (r, C)) {
+            *terms = Some(((r, C), BandTerms::new::<C>(r)));
+        }
+        let Some((_, terms)) = terms.as_ref() else {
+            return f64::INFINITY;
+        };
+        padded.clear();
+        padded.extend(a.iter().copied().chain([0.0; PAD]));
+        diagonal_in::<C>(padded, b, r, abandon_above, terms, rev, [d2, d1, d0])
     })
 }
 
 /// Buffers reused by one thread's successive cDTWs.
 #[derive(Default)]
 struct Scratch {
+    padded: Vec<f64>,
     rev: Vec<f64>,
+    /// The band terms of the last (radius, cost code).
+    terms: Option<((usize, u8), BandTerms)>,
     d2: Vec<f64>,
     d1: Vec<f64>,
     d0: Vec<f64>,
@@ -103,19 +123,19 @@ fn diagonal_in<const C: u8>(
     b: &[f64],
     r: usize,
     abandon_above: f64,
+    terms: &BandTerms,
     rev: &mut Vec<f64>,
-    d2: &mut Vec<f64>,
-    d1: &mut Vec<f64>,
-    d0: &mut Vec<f64>,
+    [d2, d1, d0]: [&mut Vec<f64>; 3],
 ) -> f64 {
-    let m = a.len();
-    // b reversed, so that b[s - i] runs forward with i.
+    // `a` carries the padding.
+    let m = b.len();
+    // b reversed, so that b[s - i] runs forward with i, then the padding.
     rev.clear();
-    rev.extend(b.iter().rev());
+    rev.extend(b.iter().rev().copied().chain([f64::INFINITY; PAD]));
     // Three rolling anti-diagonals indexed by i + 1 (index 0 and the ends stay infinite).
     for buffer in [&mut *d2, &mut *d1, &mut *d0] {
         buffer.clear();
-        buffer.resize(m + 2, f64::INFINITY);
+        buffer.resize(m + 2 + PAD, f64::INFINITY);
     }
     d1[1] = local::<C>(a[0] - b[0], 0.0);
     let checking = abandon_above.is_finite();
@@ -127,7 +147,7 @@ fn diagonal_in<const C: u8>(
         let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
         let hi = s.min(m - 1).min((s + r) / 2);
         let n = hi + 1 - lo;
-        diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
+        diagonal_cells::<C>((a, rev, m), terms, s, lo, n, d2, d1, d0);
         let row_min = if checking {
             smallest(&d0[lo + 1..lo + 1 + n])
         } else {
@@ -145,18 +165,65 @@ fn diagonal_in<const C: u8>(
     d1[m]
 }
 
+/// Cells past an anti-diagonal's last one that the anti-diagonal kernels also compute, so that
+/// each anti-diagonal is whole vectors (no scalar remainder), and then set to infinity: the
+/// first curve has this many zeros at its end, the reversed second curve this many
+/// infinities (so that no cell computed is NaN), and the rolling anti-diagonals as much room.
+const PAD: usize = 8;
+
+/// The paper cost's time term |i - j| of every cell, read by [`diagonal_cells`] (one load where
+/// the cell computed it from its index: an integer-to-float conversion), infinity outside the
+/// band |i - j| <= r; 0 for the other costs. Kept by the parity of c = s - 2 lo, since the k-th
+/// cell of anti-diagonal s from cell lo has |i - j| = |2k - c|.
+struct BandTerms {
+    parity: [Vec<f64>; 2],
+    base: usize,
+}
+
+impl BandTerms {
+    /// Entry x of parity p is for 2x - p - 2 base = i - j.
+    fn new<const C: u8>(r: usize) -> Self {
+        let base = r + 2;
+        let len = 3 * r + 32;
+        let parity = [0i64, 1].map(|p| {
+            (0..len as i64)
+                .map(|x| {
+                    let offset = (2 * x - p - 2 * base as i64).unsigned_abs() as usize;
+                    if offset > r {
+                        f64::INFINITY
+                    } else if C == 1 {
+                        offset as f64
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        });
+        Self { parity, base }
+    }
+
+    /// The terms of cells lo, lo + 1, ... of anti-diagonal s (at least r + 1 + PAD of them).
+    fn at(&self, s: usize, lo: usize) -> &[f64] {
+        let c = s as i64 - 2 * lo as i64;
+        let p = c.rem_euclid(2);
+        let first = (self.base as i64 - (c - p) / 2) as usize;
+        &self.parity[p as usize][first..]
+    }
+}
+
 /// Computes the `n` cells of anti-diagonal `s` from its first cell `lo` into `d0`, from the
-/// previous anti-diagonal `d1` and the one before, `d2` (cell i at index i + 1). `rev` is the
-/// second curve reversed. Shared by every anti-diagonal kernel, so all compute a cell alike:
-/// c + min(min(diag, up), left).
+/// previous anti-diagonal `d1` and the one before, `d2` (cell i at index i + 1), rounded up to
+/// whole vectors ([`PAD`]). `a` is the first curve (m values and the padding), `rev` the
+/// second reversed (likewise). Shared by every anti-diagonal kernel, so all compute a cell
+/// alike: c + min(min(diag, up), left), c the local cost (the value cost plus the time term).
 #[allow(
     clippy::too_many_arguments,
     reason = "the kernel's buffers, passed apart for the borrow checker"
 )]
 #[inline(always)]
 fn diagonal_cells<const C: u8>(
-    a: &[f64],
-    rev: &[f64],
+    (a, rev, m): (&[f64], &[f64], usize),
+    terms: &BandTerms,
     s: usize,
     lo: usize,
     n: usize,
@@ -164,27 +231,37 @@ fn diagonal_cells<const C: u8>(
     d1: &[f64],
     d0: &mut [f64],
 ) {
-    let m = a.len();
+    let cells = n;
+    let n = n.div_ceil(PAD) * PAD;
     let out = &mut d0[lo + 1..lo + 1 + n];
     let up = &d1[lo..lo + n];
     let left = &d1[lo + 1..lo + 1 + n];
     let diag = &d2[lo..lo + n];
     let ai = &a[lo..lo + n];
     let bj = &rev[m - 1 - (s - lo)..m - 1 - (s - lo) + n];
-    // |i - j| = |2i - s| = |2k - c| for the k-th cell of the diagonal.
-    let c = (s - 2 * lo) as i32;
-    for (k, (((((o, &u), &l), &dg), &x), &y)) in out
-        .iter_mut()
-        .zip(up)
-        .zip(left)
-        .zip(diag)
-        .zip(ai)
-        .zip(bj)
-        .enumerate()
-    {
-        let time = (2 * k as i32 - c).abs() as f64;
-        *o = local::<C>(x - y, time) + fmin(fmin(dg, u), l);
+    if C == 1 {
+        let tt = &terms.at(s, lo)[..n];
+        for ((((((o, &u), &l), &dg), &x), &y), &t) in out
+            .iter_mut()
+            .zip(up)
+            .zip(left)
+            .zip(diag)
+            .zip(ai)
+            .zip(bj)
+            .zip(tt)
+        {
+            *o = local::<C>(x - y, t) + fmin(fmin(dg, u), l);
+        }
+    } else {
+        for (((((o, &u), &l), &dg), &x), &y) in
+            out.iter_mut().zip(up).zip(left).zip(diag).zip(ai).zip(bj)
+        {
+            *o = local::<C>(x - y, 0.0) + fmin(fmin(dg, u), l);
+        }
     }
+    // The cells computed past the anti-diagonal's last are outside the band or past the last
+    // row: infinite, as every cell not computed.
+    out[cells..].fill(f64::INFINITY);
 }
 
 /// The smallest of `values`. Eight running minima, one per vector lane, rather than one: a

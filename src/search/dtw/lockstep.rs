@@ -1,7 +1,7 @@
 //! The weighted sum of independent cDTWs advanced in lockstep with early abandoning on the
 //! sum (SPEC §3, §8): the exact scans' single-candidate cDTW.
 
-use super::{Tails, cdtw, diagonal_cells, fmin, local, tailed_min};
+use super::{BandTerms, PAD, Tails, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
 
 /// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
@@ -28,9 +28,14 @@ pub fn cdtw_sum(
 /// bounds at the end of each such slice.
 const CHECK_EVERY: usize = 16;
 
+/// [`lockstep`]'s curves take turns at every anti-diagonal while their rolling anti-diagonals
+/// and curves' stretches take at most this many bytes.
+const INTERLEAVE_BYTES: usize = 32 * 1024;
+
 /// The state of one curve pair in [`lockstep`].
 struct Lane<'a> {
-    a: &'a [f64],
+    /// The first curve and the padding of [`diagonal_cells`].
+    a: Vec<f64>,
     rev: Vec<f64>,
     rows: &'a [f64],
     cols_rev: Vec<f64>,
@@ -70,32 +75,47 @@ fn lockstep<const C: u8>(
         .map(|(a, b, _, _)| a.len().min(b.len()))
         .min()
         .unwrap_or(0);
+    // Without a threshold nothing abandons, and no tails are needed.
+    let checking = abandon_above.is_finite();
     if m == 0
         || r == 0
-        || pairs
-            .iter()
-            .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
+        || checking
+            && pairs
+                .iter()
+                .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
     {
         return curve_by_curve::<C>(pairs, r, abandon_above);
     }
     // Partial bounds and the final sum round differently: never abandon on rounding alone.
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
+    let r = r.min(m - 1);
+    let terms = BandTerms::new::<C>(r);
     let mut lanes: Vec<Lane<'_>> = pairs
         .iter()
         .map(|&(a, b, weight, tails)| {
             let mut lane = Lane {
-                a: &a[..m],
-                rev: b[..m].iter().rev().copied().collect(),
+                a: a[..m].iter().copied().chain([0.0; PAD]).collect(),
+                rev: b[..m]
+                    .iter()
+                    .rev()
+                    .copied()
+                    .chain([f64::INFINITY; PAD])
+                    .collect(),
                 rows: tails.rows,
-                cols_rev: tails.cols[..=m].iter().rev().copied().collect(),
+                cols_rev: match tails.cols.get(..=m) {
+                    Some(cols) if checking => cols.iter().rev().copied().collect(),
+                    _ => Vec::new(),
+                },
                 weight,
-                d2: vec![f64::INFINITY; m + 2],
-                d1: vec![f64::INFINITY; m + 2],
-                d0: vec![f64::INFINITY; m + 2],
+                d2: vec![f64::INFINITY; m + 2 + PAD],
+                d1: vec![f64::INFINITY; m + 2 + PAD],
+                d0: vec![f64::INFINITY; m + 2 + PAD],
                 previous_bound: 0.0,
             };
             lane.d1[1] = local::<C>(a[0] - b[0], 0.0);
-            lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
+            if checking {
+                lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
+            }
             lane
         })
         .collect();
@@ -105,38 +125,31 @@ fn lockstep<const C: u8>(
     // abandons once their weighted sum passes the threshold: at most a slice later than on
     // every anti-diagonal, with the tails' minima computed on two anti-diagonals in a slice.
     let last = 2 * (m - 1);
+    // The curves take turns anti-diagonal by anti-diagonal while all their rolling
+    // anti-diagonals fit in the first-level cache: an anti-diagonal then reads the one before
+    // from the cache, where reading it right after its stores, shifted by a cell, waits on
+    // them. Past that, each curve advances a slice at a time.
+    let bytes = lanes.len() * (r + 1 + PAD) * 5 * std::mem::size_of::<f64>();
+    let interleave = bytes <= INTERLEAVE_BYTES;
     let mut start = 1;
     while start <= last {
-        let end = (start + CHECK_EVERY - 1).min(last);
+        let end = if checking {
+            (start + CHECK_EVERY - 1).min(last)
+        } else {
+            last
+        };
         let mut total_bound = 0.0;
-        for lane in lanes.iter_mut() {
-            let Lane {
-                a,
-                rev,
-                rows,
-                cols_rev,
-                weight,
-                d2,
-                d1,
-                d0,
-                previous_bound,
-            } = lane;
+        if interleave {
             for s in start..=end {
-                let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-                let hi = s.min(m - 1).min((s + r) / 2);
-                let n = hi + 1 - lo;
-                diagonal_cells::<C>(a, rev, s, lo, n, d2, d1, d0);
-                if s + 1 >= end {
-                    let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
-                    if s == end {
-                        total_bound += *weight * fmin(bound, *previous_bound);
-                    }
-                    *previous_bound = bound;
+                for lane in lanes.iter_mut() {
+                    total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
                 }
-                d0[lo] = f64::INFINITY;
-                d0[hi + 2] = f64::INFINITY;
-                std::mem::swap(d2, d1);
-                std::mem::swap(d1, d0);
+            }
+        } else {
+            for lane in lanes.iter_mut() {
+                for s in start..=end {
+                    total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
+                }
             }
         }
         if total_bound > abandon_bound {
@@ -149,4 +162,45 @@ fn lockstep<const C: u8>(
         total += lane.weight * lane.d1[m];
     }
     (total <= abandon_above).then_some(total)
+}
+
+/// One curve's anti-diagonal `s` of a slice ending at `end`; returns its weighted partial
+/// bound at the slice's end when `checking` (0 otherwise and before the end).
+#[inline(always)]
+fn advance<const C: u8>(
+    lane: &mut Lane<'_>,
+    terms: &BandTerms,
+    (m, r): (usize, usize),
+    s: usize,
+    end: usize,
+    checking: bool,
+) -> f64 {
+    let Lane {
+        a,
+        rev,
+        rows,
+        cols_rev,
+        weight,
+        d2,
+        d1,
+        d0,
+        previous_bound,
+    } = lane;
+    let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+    let hi = s.min(m - 1).min((s + r) / 2);
+    let n = hi + 1 - lo;
+    diagonal_cells::<C>((a, rev, m), terms, s, lo, n, d2, d1, d0);
+    let mut weighted = 0.0;
+    if checking && s + 1 >= end {
+        let bound = tailed_min(&d0[lo + 1..lo + 1 + n], rows, cols_rev, m, s, lo);
+        if s == end {
+            weighted = *weight * fmin(bound, *previous_bound);
+        }
+        *previous_bound = bound;
+    }
+    d0[lo] = f64::INFINITY;
+    d0[hi + 2] = f64::INFINITY;
+    std::mem::swap(d2, d1);
+    std::mem::swap(d1, d0);
+    weighted
 }

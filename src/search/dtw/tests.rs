@@ -170,6 +170,22 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
                 exact += w * cdtw(q, c, r, cost, f64::INFINITY);
             }
             assert_eq!(cdtw_sum(&pairs, r, cost, f64::INFINITY), Some(exact));
+            // Without a threshold it needs no tails.
+            let untailed: Vec<_> = pairs
+                .iter()
+                .map(|&(q, c, w, _)| {
+                    (
+                        q,
+                        c,
+                        w,
+                        Tails {
+                            rows: &[],
+                            cols: &[],
+                        },
+                    )
+                })
+                .collect();
+            assert_eq!(cdtw_sum(&untailed, r, cost, f64::INFINITY), Some(exact));
             assert_eq!(cdtw_sum(&pairs, r, cost, exact), Some(exact));
             for fraction in [0.5, 0.8, 0.99] {
                 match cdtw_sum(&pairs, r, cost, exact * fraction) {

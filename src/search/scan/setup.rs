@@ -8,7 +8,7 @@ use crate::curve::Envelope;
 use crate::search::bounds::{
     TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
 };
-use crate::search::dtw::{Tails, cdtw, cdtw_sum, dependent_cdtw};
+use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
 use crate::search::params::{BoundMode, CostMode};
 
@@ -219,23 +219,21 @@ impl<'a> Setup<'a> {
             let d = dependent_cdtw(&a, &b, &self.weights, self.band, cost, threshold);
             return d.is_finite().then_some(d);
         }
-        if !threshold.is_finite() {
-            let mut total = 0.0;
-            for (curve, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
-                total +=
-                    self.weight(curve) * cdtw(&q.values, &c.values, self.band, cost, f64::INFINITY);
-            }
-            return Some(total);
-        }
-        let tails = self.tails(candidate);
+        // Without a threshold nothing abandons: no tails.
+        let tails = if threshold.is_finite() {
+            self.tails(candidate)
+        } else {
+            Vec::new()
+        };
+        let none: (Vec<f64>, Vec<f64>) = Default::default();
         let pairs: Vec<(&[f64], &[f64], f64, Tails<'_>)> = self
             .query
             .curves
             .iter()
             .zip(&candidate.curves)
-            .zip(&tails)
             .enumerate()
-            .map(|(curve, ((q, c), (rows, cols)))| {
+            .map(|(curve, (q, c))| {
+                let (rows, cols) = tails.get(curve).unwrap_or(&none);
                 (
                     q.values.as_slice(),
                     c.values.as_slice(),
