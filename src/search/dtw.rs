@@ -34,6 +34,10 @@ pub struct Tails<'a> {
     pub cols: &'a [f64],
 }
 
+/// One curve pair of a candidate for [`cdtw_sum`]: the query's curve, the candidate's, the
+/// curve's weight and its tails.
+pub type Pair<'a> = (&'a [f64], &'a [f64], f64, Tails<'a>);
+
 /// min for numbers that are never NaN: one instruction, where f64::min also handles NaN.
 #[inline(always)]
 fn fmin(a: f64, b: f64) -> f64 {
@@ -572,6 +576,7 @@ pub fn dependent_cdtw(
     prev[m]
 }
 
+mod groups;
 mod lockstep;
 pub use lockstep::cdtw_sum;
 

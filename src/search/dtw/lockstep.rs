@@ -1,7 +1,10 @@
 //! The weighted sum of independent cDTWs advanced in lockstep with early abandoning on the
-//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW.
+//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW. While the band is narrow enough
+//! (a group of eight curves' anti-diagonals in the first-level cache) the first curves go
+//! eight at a time in the lanes of a vector ([`super::groups`]), the rest one by one.
 
-use super::{BandTerms, PAD, Tails, cdtw, diagonal_cells, fmin, local, tailed_min};
+use super::groups::{GROUP, Group, fits};
+use super::{BandTerms, PAD, Pair, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
 
 /// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
@@ -11,12 +14,7 @@ use crate::search::params::CostMode;
 /// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the
 /// sum, rather than curve after curve, stops a candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
 /// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
-pub fn cdtw_sum(
-    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
-    r: usize,
-    cost: CostMode,
-    abandon_above: f64,
-) -> Option<f64> {
+pub fn cdtw_sum(pairs: &[Pair<'_>], r: usize, cost: CostMode, abandon_above: f64) -> Option<f64> {
     match cost {
         CostMode::Paper => lockstep::<1>(pairs, r, abandon_above),
         CostMode::Abs => lockstep::<0>(pairs, r, abandon_above),
@@ -46,12 +44,39 @@ struct Lane<'a> {
     previous_bound: f64,
 }
 
+impl<'a> Lane<'a> {
+    /// The lane of `pair`, both curves at least `m` long (tails of m + 1 entries when
+    /// `checking`).
+    fn new<const C: u8>(&(a, b, weight, tails): &Pair<'a>, m: usize, checking: bool) -> Self {
+        let mut lane = Lane {
+            a: a[..m].iter().copied().chain([0.0; PAD]).collect(),
+            rev: b[..m]
+                .iter()
+                .rev()
+                .copied()
+                .chain([f64::INFINITY; PAD])
+                .collect(),
+            rows: tails.rows,
+            cols_rev: match tails.cols.get(..=m) {
+                Some(cols) if checking => cols.iter().rev().copied().collect(),
+                _ => Vec::new(),
+            },
+            weight,
+            d2: vec![f64::INFINITY; m + 2 + PAD],
+            d1: vec![f64::INFINITY; m + 2 + PAD],
+            d0: vec![f64::INFINITY; m + 2 + PAD],
+            previous_bound: 0.0,
+        };
+        lane.d1[1] = local::<C>(a[0] - b[0], 0.0);
+        if checking {
+            lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
+        }
+        lane
+    }
+}
+
 /// [`cdtw_sum`] for shapes [`lockstep`] does not take: the weighted sum of [`cdtw`]s.
-fn curve_by_curve<const C: u8>(
-    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
-    r: usize,
-    abandon_above: f64,
-) -> Option<f64> {
+fn curve_by_curve<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<f64> {
     let cost = match C {
         1 => CostMode::Paper,
         2 => CostMode::Squared,
@@ -65,11 +90,7 @@ fn curve_by_curve<const C: u8>(
 }
 
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
-fn lockstep<const C: u8>(
-    pairs: &[(&[f64], &[f64], f64, Tails<'_>)],
-    r: usize,
-    abandon_above: f64,
-) -> Option<f64> {
+fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<f64> {
     let m = pairs
         .iter()
         .map(|(a, b, _, _)| a.len().min(b.len()))
@@ -90,34 +111,21 @@ fn lockstep<const C: u8>(
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
     let r = r.min(m - 1);
     let terms = BandTerms::new::<C>(r);
-    let mut lanes: Vec<Lane<'_>> = pairs
+    // The first curves eight at a time in the lanes of a vector, while a group fits in the
+    // cache; the rest one by one.
+    let grouped = if fits(r) {
+        pairs.len() / GROUP * GROUP
+    } else {
+        0
+    };
+    let (in_groups, alone) = pairs.split_at(grouped);
+    let mut groups: Vec<Group> = in_groups
+        .chunks(GROUP)
+        .map(|chunk| Group::new::<C>(chunk, m, checking))
+        .collect();
+    let mut lanes: Vec<Lane<'_>> = alone
         .iter()
-        .map(|&(a, b, weight, tails)| {
-            let mut lane = Lane {
-                a: a[..m].iter().copied().chain([0.0; PAD]).collect(),
-                rev: b[..m]
-                    .iter()
-                    .rev()
-                    .copied()
-                    .chain([f64::INFINITY; PAD])
-                    .collect(),
-                rows: tails.rows,
-                cols_rev: match tails.cols.get(..=m) {
-                    Some(cols) if checking => cols.iter().rev().copied().collect(),
-                    _ => Vec::new(),
-                },
-                weight,
-                d2: vec![f64::INFINITY; m + 2 + PAD],
-                d1: vec![f64::INFINITY; m + 2 + PAD],
-                d0: vec![f64::INFINITY; m + 2 + PAD],
-                previous_bound: 0.0,
-            };
-            lane.d1[1] = local::<C>(a[0] - b[0], 0.0);
-            if checking {
-                lane.previous_bound = lane.d1[1] + tails.rows[1].max(tails.cols[1]);
-            }
-            lane
-        })
+        .map(|pair| Lane::new::<C>(pair, m, checking))
         .collect();
     // Each curve advances a slice of CHECK_EVERY anti-diagonals at a time, so that its rolling
     // anti-diagonals stay in the first-level cache (ten curves' at length 1024 do not); its
@@ -139,6 +147,9 @@ fn lockstep<const C: u8>(
             last
         };
         let mut total_bound = 0.0;
+        for group in groups.iter_mut() {
+            total_bound += group.slice::<C>((m, r), &terms, (start, end), checking);
+        }
         if interleave {
             for s in start..=end {
                 for lane in lanes.iter_mut() {
@@ -158,6 +169,12 @@ fn lockstep<const C: u8>(
         start = end + 1;
     }
     let mut total = 0.0;
+    for group in &groups {
+        let d = group.distances(m);
+        for (w, d) in group.weights.iter().zip(d) {
+            total += w * d;
+        }
+    }
     for lane in &lanes {
         total += lane.weight * lane.d1[m];
     }

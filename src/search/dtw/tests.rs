@@ -144,7 +144,9 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
     for round in 0..30 {
         let m = 8 + round;
         let r = 1 + m / 6;
-        let curves: Vec<(Vec<f64>, Vec<f64>)> = (0..3)
+        // Curves one by one; a group of eight in vector lanes and two alone; two groups and one.
+        let count = [3, 10, 17][round % 3];
+        let curves: Vec<(Vec<f64>, Vec<f64>)> = (0..count)
             .map(|_| (walk(&mut rng, m, 2.0), walk(&mut rng, m, 2.0)))
             .collect();
         for cost in COSTS {
@@ -156,7 +158,7 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
                     (rows, cols)
                 })
                 .collect();
-            let weights = [1.0, 0.5, 2.0];
+            let weights = [1.0, 0.5, 2.0].into_iter().cycle();
             let pairs: Vec<(&[f64], &[f64], f64, Tails<'_>)> = curves
                 .iter()
                 .zip(&tails)
