@@ -6,9 +6,13 @@ use crate::curve::envelope::Envelope;
 
 mod levels;
 mod lowe;
+mod segments;
 pub use levels::{TimeLevels, lb_time_aware};
 pub use lowe::{
     LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg, segment_correction,
+};
+pub use segments::{
+    SegmentMeans, lb_segment_means, lb_segment_means_curves, segment_means, steps_error,
 };
 
 /// LB_Kim with first and last points: every warping path holds (0,0) and (m-1,m-1), where
@@ -122,6 +126,7 @@ pub(crate) fn outside_terms(
 }
 
 /// The sum of `terms` in eight partial sums (the additions do not wait on each other).
+#[inline(always)]
 pub(crate) fn sum8(terms: &[f64]) -> f64 {
     let mut partial = [0.0f64; 8];
     let chunks = terms.chunks_exact(8);
@@ -135,162 +140,8 @@ pub(crate) fn sum8(terms: &[f64]) -> f64 {
 }
 
 #[inline(always)]
-fn positive(x: f64) -> f64 {
+pub(crate) fn positive(x: f64) -> f64 {
     if x > 0.0 { x } else { 0.0 }
-}
-
-/// A curve and an envelope as means over segments of a few samples, in the steps of a
-/// quantised table (value = origin + step * t), for [`lb_segment_means`]: the query's side, in
-/// f64, built once per query.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SegmentMeans {
-    /// Samples in each segment.
-    pub len: Vec<f64>,
-    /// The mean, as an interval that holds it whatever the rounding: [low, high].
-    pub mean_low: Vec<f64>,
-    pub mean_high: Vec<f64>,
-    /// The envelope's means, rounded outwards.
-    pub upper: Vec<f64>,
-    pub lower: Vec<f64>,
-    pub step: f64,
-}
-
-/// How far a mean of values near `x`, computed in f64 and taken to steps above `origin`
-/// (`per_step` steps per unit), can be from the exact one, in steps.
-pub fn steps_error(x: f64, origin: f64, per_step: f64) -> f64 {
-    8.0 * (x.abs() + origin.abs()) * f64::EPSILON * per_step + 1e-9
-}
-
-/// The mean of each run of `width` values (the last run may be shorter).
-pub fn segment_means(v: &[f64], width: usize) -> Vec<f64> {
-    v.chunks(width.max(1))
-        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
-        .collect()
-}
-
-impl SegmentMeans {
-    pub fn new(values: &[f64], envelope: &Envelope, width: usize, origin: f64, step: f64) -> Self {
-        // In steps, moved by `side` times the rounding error.
-        let steps = |v: &[f64], side: f64| -> Vec<f64> {
-            segment_means(v, width)
-                .into_iter()
-                .map(|x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
-                .collect()
-        };
-        Self {
-            len: values
-                .chunks(width.max(1))
-                .map(|c| c.len() as f64)
-                .collect(),
-            mean_low: steps(values, -1.0),
-            mean_high: steps(values, 1.0),
-            upper: steps(&envelope.upper, 1.0),
-            lower: steps(&envelope.lower, -1.0),
-            step,
-        }
-    }
-}
-
-/// LB_Keogh over segment means (beyond the paper; a lower bound by SPEC §4): for a segment
-/// of n samples, sum_i d(v_i, [L_i, U_i]) >= n d(mean v, [mean L, mean U]), because
-/// sum (v_i - U_i)+ >= (sum (v_i - U_i))+ and likewise below (and for the squared cost
-/// sum d_i^2 >= (sum d_i)^2 / n). Both ways: the candidate's means (`mean`, in steps rounded
-/// down, so the true mean lies within one step above) against the query's envelope, and the
-/// query's means against the candidate's envelope means (`upper` rounded up, `lower` down);
-/// the larger of the two. Costs about as much as LB_Keogh over m / width samples.
-pub fn lb_segment_means(
-    query: &SegmentMeans,
-    mean: &[u16],
-    upper: &[u16],
-    lower: &[u16],
-    cost: CostMode,
-) -> f64 {
-    let n = query
-        .len
-        .len()
-        .min(query.mean_low.len())
-        .min(query.mean_high.len())
-        .min(query.upper.len())
-        .min(query.lower.len())
-        .min(mean.len())
-        .min(upper.len())
-        .min(lower.len());
-    let (eq, ec) = if cost == CostMode::Squared {
-        segment_sums::<true>(query, &mean[..n], &upper[..n], &lower[..n])
-    } else {
-        segment_sums::<false>(query, &mean[..n], &upper[..n], &lower[..n])
-    };
-    let scale = if cost == CostMode::Squared {
-        query.step * query.step
-    } else {
-        query.step
-    };
-    eq.max(ec) * scale
-}
-
-/// One segment's distance, in steps, of the candidate's mean (stored rounded down: `down`)
-/// from the query's envelope means [`ql`, `qu`].
-#[inline(always)]
-fn candidate_term(down: f64, qu: f64, ql: f64) -> f64 {
-    // Within one step above the stored one, with room for the margins of its rounding.
-    let up = down + 1.0 + 1e-5;
-    positive(down - qu) + positive(ql - up)
-}
-
-/// One segment's distance, in steps, of the query's mean [`low`, `high`] from the
-/// candidate's envelope means [`lower`, `upper`].
-#[inline(always)]
-fn query_term(low: f64, high: f64, upper: f64, lower: f64) -> f64 {
-    positive(low - upper) + positive(lower - high)
-}
-
-/// The two sums of [`lb_segment_means`] in steps, 64 segments at a time: each sum's terms
-/// into a buffer by an element-wise loop (the loads, the u16 conversions and the arithmetic
-/// vectorise along the segments; one loop computing both sums, or accumulating in place, was
-/// compiled to two-lane vectors), then added eight partial sums at a time.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512bw+avx2+avx+fma",
-    "x86_64+avx2+avx",
-    "x86_64+sse4.2"
-))]
-fn segment_sums<const SQUARED: bool>(
-    query: &SegmentMeans,
-    mean: &[u16],
-    upper: &[u16],
-    lower: &[u16],
-) -> (f64, f64) {
-    const CHUNK: usize = 64;
-    let n = mean.len().min(upper.len()).min(lower.len());
-    let (len, qu, ql) = (&query.len[..n], &query.upper[..n], &query.lower[..n]);
-    let (low, high) = (&query.mean_low[..n], &query.mean_high[..n]);
-    let (mut eq, mut ec) = (0.0, 0.0);
-    let mut terms = [0.0f64; CHUNK];
-    for start in (0..n).step_by(CHUNK) {
-        let at = start..(start + CHUNK).min(n);
-        let t = &mut terms[..at.len()];
-        let w = &len[at.clone()];
-        for (((t, &w), (&qu, &ql)), &down) in t
-            .iter_mut()
-            .zip(w)
-            .zip(qu[at.clone()].iter().zip(&ql[at.clone()]))
-            .zip(&mean[at.clone()])
-        {
-            let a = candidate_term(f64::from(down), qu, ql);
-            *t = w * if SQUARED { a * a } else { a };
-        }
-        eq += sum8(t);
-        for (((t, &w), (&low, &high)), (&upper, &lower)) in t
-            .iter_mut()
-            .zip(w)
-            .zip(low[at.clone()].iter().zip(&high[at.clone()]))
-            .zip(upper[at.clone()].iter().zip(&lower[at]))
-        {
-            let b = query_term(low, high, f64::from(upper), f64::from(lower));
-            *t = w * if SQUARED { b * b } else { b };
-        }
-        ec += sum8(t);
-    }
-    (eq, ec)
 }
 
 /// An envelope in the steps of a quantised table, rounded outwards past the rounding error,
@@ -392,67 +243,6 @@ mod tests {
     /// Room for the different summation orders of a bound and cDTW.
     fn below(bound: f64, of: f64) -> bool {
         bound <= of + 1e-9 * of.abs().max(1.0)
-    }
-
-    #[test]
-    fn lb_segment_means_is_its_sum_over_segments_in_chunks_and_tails() {
-        // The vectorised sums against the formula, segment by segment: counts of segments
-        // below, at and past the chunks of eight and of sixty-four.
-        let mut rng = SplitMix64::new(11);
-        for segments in [1, 7, 8, 9, 63, 64, 65, 130] {
-            let draw = |rng: &mut SplitMix64| -> Vec<f64> {
-                (0..segments)
-                    .map(|_| rng.below(60_000) as f64 / 7.0)
-                    .collect()
-            };
-            let (mean_low, upper, lower) = (draw(&mut rng), draw(&mut rng), draw(&mut rng));
-            let query = SegmentMeans {
-                len: (0..segments).map(|s| (1 + s % 4) as f64).collect(),
-                mean_high: mean_low.iter().map(|x| x + 0.5).collect(),
-                mean_low,
-                upper: upper.iter().zip(&lower).map(|(u, l)| u.max(*l)).collect(),
-                lower: upper.iter().zip(&lower).map(|(u, l)| u.min(*l)).collect(),
-                step: 0.25,
-            };
-            let table = |rng: &mut SplitMix64| -> Vec<u16> {
-                (0..segments).map(|_| rng.below(9_000) as u16).collect()
-            };
-            let (mean, t_upper, t_lower) = (table(&mut rng), table(&mut rng), table(&mut rng));
-            let (t_upper, t_lower): (Vec<u16>, Vec<u16>) = t_upper
-                .iter()
-                .zip(&t_lower)
-                .map(|(u, l)| (*u.max(l), *u.min(l)))
-                .unzip();
-            for cost in COSTS {
-                let (mut eq, mut ec) = (0.0, 0.0);
-                for s in 0..segments {
-                    let down = f64::from(mean[s]);
-                    let a = (down - query.upper[s]).max(0.0)
-                        + (query.lower[s] - (down + 1.0 + 1e-5)).max(0.0);
-                    let b = (query.mean_low[s] - f64::from(t_upper[s])).max(0.0)
-                        + (f64::from(t_lower[s]) - query.mean_high[s]).max(0.0);
-                    let (a, b) = if cost == CostMode::Squared {
-                        (a * a, b * b)
-                    } else {
-                        (a, b)
-                    };
-                    eq += query.len[s] * a;
-                    ec += query.len[s] * b;
-                }
-                let scale = if cost == CostMode::Squared {
-                    0.0625
-                } else {
-                    0.25
-                };
-                let expected = eq.max(ec) * scale;
-                let got = lb_segment_means(&query, &mean, &t_upper, &t_lower, cost);
-                assert!(
-                    (got - expected).abs() <= 1e-12 * expected.max(1.0),
-                    "{segments} segments, {cost:?}: {got} against {expected}"
-                );
-                assert!(expected > 0.0, "the draw bounds something");
-            }
-        }
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! reads from it (SPEC §4): LB_Kim's end values and LB_Keogh over segment means.
 
 use super::setup::Setup;
-use crate::search::bounds::{lb_segment_means, steps_error};
+use crate::search::bounds::{lb_segment_means, lb_segment_means_curves, steps_error};
 use crate::search::index::MotionFeatures;
 use rayon::prelude::*;
 
@@ -369,12 +369,41 @@ impl Setup<'_> {
         out: &mut [f64],
         means: Option<&[[crate::search::bounds::SegmentMeans; 2]]>,
     ) -> f64 {
+        // Every curve's summary segments in one call, when the query has them all.
+        let n = pass.summary_segments;
+        let row = c * pass.curves * n..(c + 1) * pass.curves * n;
+        let all = self
+            .stages
+            .summary_means()
+            .filter(|s| s.len.len() == pass.curves * n);
+        let mut segments = [0.0f64; 16];
+        let together = match (all, out.len() <= segments.len()) {
+            (Some(query), true) => match (
+                pass.summary_mean.get(row.clone()),
+                pass.summary_upper.get(row.clone()),
+                pass.summary_lower.get(row),
+            ) {
+                (Some(mean), Some(upper), Some(lower)) => {
+                    let cost = self.options.cost;
+                    let out = &mut segments[..out.len()];
+                    lb_segment_means_curves(query, (mean, upper, lower), n, cost, out);
+                    true
+                }
+                _ => false,
+            },
+            _ => false,
+        };
         let mut total = 0.0;
         for (curve, slot) in out.iter_mut().enumerate() {
             let Some(mut b) = self.table_kim(pass, c, curve) else {
                 continue;
             };
-            if let Some(s) = self.table_segments(pass, c, curve, means, 0) {
+            let s = if together {
+                segments.get(curve).copied()
+            } else {
+                self.table_segments(pass, c, curve, means, 0)
+            };
+            if let Some(s) = s {
                 b = b.max(s);
             }
             *slot = b;

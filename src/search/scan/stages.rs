@@ -16,7 +16,7 @@ pub(super) enum OrderBound {
     /// [`crate::search::bounds::lb_segment_means`]), from the first-pass table: the summary
     /// level first, the finer level only where it does not prune. Holds the query's means per
     /// curve, over segments of [`SUMMARY`] and of [`SEGMENT`] samples.
-    TableSegments(Vec<[SegmentMeans; 2]>),
+    TableSegments(Vec<[SegmentMeans; 2]>, SegmentMeans),
     /// LB_Keogh with the envelope on either side, the larger (SPEC §4), from each candidate's
     /// features.
     Keogh,
@@ -75,7 +75,11 @@ impl Stages {
                 // only its LB_Kim ends bound anything.
                 let table = Some(index.first_pass()).filter(|pass| pass.step > 0.0);
                 let order = match table {
-                    Some(pass) => OrderBound::TableSegments(query_means(query, pass)),
+                    Some(pass) => {
+                        let means = query_means(query, pass);
+                        let summary = SegmentMeans::concat(means.iter().map(|[s, _]| s));
+                        OrderBound::TableSegments(means, summary)
+                    }
                     None => OrderBound::TableKim,
                 };
                 let mut visit = vec![match table {
@@ -129,14 +133,22 @@ impl Stages {
     pub(super) fn reads_table(&self) -> bool {
         matches!(
             self.order,
-            OrderBound::TableKim | OrderBound::TableSegments(_)
+            OrderBound::TableKim | OrderBound::TableSegments(..)
         )
     }
 
     /// The query's segment means, when the order reads them.
     pub(super) fn segment_means(&self) -> Option<&[[SegmentMeans; 2]]> {
         match &self.order {
-            OrderBound::TableSegments(means) => Some(means),
+            OrderBound::TableSegments(means, _) => Some(means),
+            _ => None,
+        }
+    }
+
+    /// The query's summary-level segment means of every curve, one after the other.
+    pub(super) fn summary_means(&self) -> Option<&SegmentMeans> {
+        match &self.order {
+            OrderBound::TableSegments(_, summary) => Some(summary),
             _ => None,
         }
     }
@@ -206,7 +218,7 @@ mod tests {
         let (index, query) = index(7.0);
         let mut options = ScanOptions::default();
         let stages = Stages::new(&index, &query, &options);
-        assert!(matches!(stages.order, OrderBound::TableSegments(_)));
+        assert!(matches!(stages.order, OrderBound::TableSegments(..)));
         assert_eq!(stages.early, EarlyThreshold::Pilots);
         assert_eq!(
             visits(&stages),
