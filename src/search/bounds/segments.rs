@@ -178,21 +178,68 @@ fn curves_sums<const SQUARED: bool>(
     scale: f64,
     out: &mut [f64],
 ) {
+    // Curves a few at a time: every term of theirs into a buffer by element-wise loops, then
+    // each curve's sums as `sums_of` takes them (so the bounds are the same bit for bit).
+    const BUFFER: usize = 256;
     let per_curve = per_curve.max(1);
-    for (k, o) in out.iter_mut().enumerate() {
-        let at = k * per_curve..(k + 1) * per_curve;
-        let (Some(mean), Some(upper), Some(lower)) = (
-            mean.get(at.clone()),
-            upper.get(at.clone()),
-            lower.get(at.clone()),
-        ) else {
-            break;
-        };
-        if query.len.len() < at.end {
-            break;
+    let n = mean
+        .len()
+        .min(upper.len())
+        .min(lower.len())
+        .min(query.len.len())
+        .min(out.len() * per_curve);
+    let curves = n / per_curve;
+    // Past sums_of's chunk of 64 terms it adds them otherwise: leave those to it.
+    if per_curve > 64 {
+        for (k, o) in out.iter_mut().enumerate().take(curves) {
+            let at = k * per_curve..(k + 1) * per_curve;
+            let (eq, ec) = sums_of::<SQUARED>(
+                query,
+                at.start,
+                (&mean[at.clone()], &upper[at.clone()], &lower[at]),
+            );
+            *o = eq.max(ec) * scale;
         }
-        let (eq, ec) = sums_of::<SQUARED>(query, at.start, (mean, upper, lower));
-        *o = eq.max(ec) * scale;
+        return;
+    }
+    let group = BUFFER / per_curve;
+    let (mut ta, mut tb) = ([0.0f64; BUFFER], [0.0f64; BUFFER]);
+    for first in (0..curves).step_by(group) {
+        let count = group.min(curves - first);
+        let at = first * per_curve..(first + count) * per_curve;
+        let (ta, tb) = (&mut ta[..at.len()], &mut tb[..at.len()]);
+        let w = &query.len[at.clone()];
+        for (((t, &w), (&qu, &ql)), &down) in ta
+            .iter_mut()
+            .zip(w)
+            .zip(query.upper[at.clone()].iter().zip(&query.lower[at.clone()]))
+            .zip(&mean[at.clone()])
+        {
+            let a = candidate_term(f64::from(down), qu, ql);
+            *t = w * if SQUARED { a * a } else { a };
+        }
+        for (((t, &w), (&low, &high)), (&upper, &lower)) in tb
+            .iter_mut()
+            .zip(w)
+            .zip(
+                query.mean_low[at.clone()]
+                    .iter()
+                    .zip(&query.mean_high[at.clone()]),
+            )
+            .zip(upper[at.clone()].iter().zip(&lower[at]))
+        {
+            let b = query_term(low, high, f64::from(upper), f64::from(lower));
+            *t = w * if SQUARED { b * b } else { b };
+        }
+        for ((o, a), b) in out[first..first + count]
+            .iter_mut()
+            .zip(ta.chunks_exact(per_curve))
+            .zip(tb.chunks_exact(per_curve))
+        {
+            // As sums_of adds its chunk of at most 64 terms.
+            let (eq, ec) = (sum8(a), sum8(b));
+            *o = if eq > ec { eq } else { ec } * scale;
+        }
     }
 }
 
