@@ -8,7 +8,7 @@
 
 use super::best::Best;
 use super::first_pass::FirstPass;
-use super::setup::Setup;
+use super::setup::{Setup, VisitTerms};
 use super::stages::EarlyThreshold;
 use super::{Match, Outcome, QueryKind, ScanSink, Stage, thread_count};
 use crate::search::index::MotionFeatures;
@@ -288,7 +288,8 @@ fn decide_pilot(
     // cDTW, and one they pass has every bound complete, so the reported bound does not depend
     // on which way the candidate came.
     let mut own = own.get(..curves).unwrap_or(&[]).to_vec();
-    let passed = setup.tighten(c, candidate, &mut own, threshold);
+    let mut kept = VisitTerms::default();
+    let passed = setup.tighten(c, candidate, &mut own, threshold, &mut kept);
     let lower = setup.weighted(&own).max(total);
     if !passed {
         return Some(Outcome {
@@ -297,7 +298,14 @@ fn decide_pilot(
             distance: None,
         });
     }
-    Some(decide(setup, best, c, candidate, lower, threshold))
+    Some(decide(
+        setup,
+        best,
+        c,
+        candidate,
+        (lower, threshold),
+        Some(&kept),
+    ))
 }
 
 /// The slots to visit, by increasing weighted bound (`totals`), ties in library order: all
@@ -392,6 +400,7 @@ impl Visits<'_, '_> {
         let curves = self.setup.index.curve_names.len();
         let mut local = Vec::new();
         let mut own = vec![0.0; curves];
+        let mut kept = VisitTerms::default();
         while !self.stop.load(Ordering::Relaxed) {
             if self.cancel.load(Ordering::Relaxed) {
                 break;
@@ -416,7 +425,7 @@ impl Visits<'_, '_> {
             if let Some(b) = self.bounds.get(slot * curves..slot * curves + curves) {
                 own.copy_from_slice(b);
             }
-            let outcome = self.visit(c, candidate, total, &mut own, threshold);
+            let outcome = self.visit((c, candidate), total, &mut own, threshold, &mut kept);
             let computed = outcome.stage != Stage::PrunedByBound;
             local.push((c, outcome));
             if computed {
@@ -433,16 +442,16 @@ impl Visits<'_, '_> {
     /// total `total`), then an early-abandoning cDTW unless they prune against `threshold`.
     fn visit(
         &self,
-        c: usize,
-        candidate: &MotionFeatures,
+        (c, candidate): (usize, &MotionFeatures),
         total: f64,
         own: &mut [f64],
         threshold: f64,
+        kept: &mut VisitTerms,
     ) -> Outcome {
         let setup = self.setup;
         let mut lower = total;
         if !setup.stages.visit.is_empty() {
-            let passed = setup.tighten(c, candidate, own, threshold);
+            let passed = setup.tighten(c, candidate, own, threshold, kept);
             lower = setup.weighted(own);
             if !passed {
                 return Outcome {
@@ -452,7 +461,14 @@ impl Visits<'_, '_> {
                 };
             }
         }
-        decide(setup, self.best, c, candidate, lower, threshold)
+        decide(
+            setup,
+            self.best,
+            c,
+            candidate,
+            (lower, threshold),
+            Some(kept),
+        )
     }
 }
 
@@ -462,10 +478,10 @@ fn decide(
     best: &Best,
     c: usize,
     candidate: &MotionFeatures,
-    lower: f64,
-    threshold: f64,
+    (lower, threshold): (f64, f64),
+    kept: Option<&VisitTerms>,
 ) -> Outcome {
-    match setup.distance(candidate, threshold) {
+    match setup.distance(candidate, threshold, kept) {
         Some(d) => {
             best.offer(Match {
                 motion: c,

@@ -70,7 +70,7 @@ pub(super) fn sequential_scan(
 fn full_distance(setup: &Setup<'_>, candidate: &MotionFeatures) -> f64 {
     if setup.options.dependent {
         return setup
-            .distance(candidate, f64::INFINITY)
+            .distance(candidate, f64::INFINITY, None)
             .unwrap_or(f64::INFINITY);
     }
     candidate

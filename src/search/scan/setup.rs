@@ -12,6 +12,36 @@ use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
 use crate::search::params::{BoundMode, CostMode};
 
+/// What a candidate's visit bounds computed that its cDTW's tails read again: each curve's
+/// per-row terms of the time-aware bound ([`TimeLevels::bound`]), when computed. One per
+/// thread, reused from candidate to candidate.
+#[derive(Debug, Default)]
+pub(super) struct VisitTerms {
+    time: Vec<Vec<f64>>,
+    have: Vec<bool>,
+}
+
+impl VisitTerms {
+    /// Forgets the last candidate's terms.
+    fn clear(&mut self, curves: usize) {
+        self.have.clear();
+        self.have.resize(curves, false);
+        if self.time.len() < curves {
+            self.time.resize_with(curves, Vec::new);
+        }
+    }
+
+    /// Curve `curve`'s row terms, when the visit bounds computed them.
+    pub(super) fn of(&self, curve: usize) -> Option<&[f64]> {
+        self.have
+            .get(curve)
+            .copied()
+            .unwrap_or(false)
+            .then(|| self.time.get(curve).map(Vec::as_slice))
+            .flatten()
+    }
+}
+
 pub(super) struct Setup<'a> {
     pub(super) index: &'a SearchIndex,
     pub(super) query: &'a MotionFeatures,
@@ -114,7 +144,9 @@ impl<'a> Setup<'a> {
         candidate: &MotionFeatures,
         bounds: &mut [f64],
         threshold: f64,
+        keep: &mut VisitTerms,
     ) -> bool {
+        keep.clear(bounds.len());
         let mut total = self.weighted(bounds);
         // Curves go in decreasing order of their first bounds, which tend to rise most, and
         // each bound stops as soon as it alone settles the total.
@@ -132,7 +164,22 @@ impl<'a> Setup<'a> {
                     continue;
                 }
                 let enough = *bound + (threshold - total) / w;
-                let b = self.visit_bound(stage, c_index, curve, c, enough, &mut scratch);
+                let b = match stage {
+                    VisitBound::TimeAware => match (
+                        self.time_levels.as_ref().and_then(|l| l.get(curve)),
+                        keep.time.get_mut(curve),
+                    ) {
+                        (Some(levels), Some(terms)) => {
+                            let b = levels.bound(&c.values, self.options.cost, terms);
+                            if let Some(have) = keep.have.get_mut(curve) {
+                                *have = true;
+                            }
+                            b
+                        }
+                        _ => self.visit_bound(stage, c_index, curve, c, enough, &mut scratch),
+                    },
+                    _ => self.visit_bound(stage, c_index, curve, c, enough, &mut scratch),
+                };
                 if b > *bound {
                     total += w * (b - *bound);
                     *bound = b;
@@ -202,7 +249,12 @@ impl<'a> Setup<'a> {
 
     /// The motion distance (SPEC §3), or None when early abandoning shows it exceeds
     /// `threshold`.
-    pub(super) fn distance(&self, candidate: &MotionFeatures, threshold: f64) -> Option<f64> {
+    pub(super) fn distance(
+        &self,
+        candidate: &MotionFeatures,
+        threshold: f64,
+        kept: Option<&VisitTerms>,
+    ) -> Option<f64> {
         let cost = self.options.cost;
         if self.options.dependent {
             let a: Vec<&[f64]> = self
@@ -221,7 +273,7 @@ impl<'a> Setup<'a> {
         }
         // Without a threshold nothing abandons: no tails.
         let tails = if threshold.is_finite() {
-            self.tails(candidate)
+            self.tails(candidate, kept)
         } else {
             Vec::new()
         };
@@ -249,7 +301,11 @@ impl<'a> Setup<'a> {
     /// UCR Suite's way ([`Tails`]): rows of the query against the candidate's envelope, columns
     /// of the candidate against the query's envelope, or with a time cost the levelled
     /// time-aware terms, which count each column's share of the time cost too.
-    fn tails(&self, candidate: &MotionFeatures) -> Vec<(Vec<f64>, Vec<f64>)> {
+    pub(super) fn tails(
+        &self,
+        candidate: &MotionFeatures,
+        kept: Option<&VisitTerms>,
+    ) -> Vec<(Vec<f64>, Vec<f64>)> {
         let cost = self.options.cost;
         let mut scratch = Vec::new();
         self.query
@@ -262,11 +318,18 @@ impl<'a> Setup<'a> {
                 suffix_terms(&q.values, &c.envelope, cost, &mut rows);
                 match self.time_levels.as_ref().and_then(|l| l.get(curve)) {
                     Some(levels) => {
-                        levels.bound(&c.values, cost, &mut scratch);
+                        // The visit bounds' terms when they computed this curve's.
+                        let terms = match kept.and_then(|k| k.of(curve)) {
+                            Some(terms) => terms,
+                            None => {
+                                levels.bound(&c.values, cost, &mut scratch);
+                                &scratch
+                            }
+                        };
                         cols.clear();
-                        cols.resize(scratch.len() + 1, 0.0);
-                        for i in (0..scratch.len()).rev() {
-                            cols[i] = cols[i + 1] + scratch[i];
+                        cols.resize(terms.len() + 1, 0.0);
+                        for i in (0..terms.len()).rev() {
+                            cols[i] = cols[i + 1] + terms[i];
                         }
                     }
                     None => suffix_terms(&c.values, &q.envelope, cost, &mut cols),

@@ -155,3 +155,25 @@ fn values_that_do_not_fit_keep_only_lb_kims_ends() {
     );
     assert!(pass.upper.iter().all(|&u| u == u16::MAX) && pass.lower.iter().all(|&l| l == 0));
 }
+
+#[test]
+fn the_tails_from_the_visit_bounds_terms_equal_the_tails_computed_afresh() {
+    let (index, query) = index(4, 48, 5.0, 0.0);
+    let options = ScanOptions::default();
+    assert!(
+        options.cost.time_weight() > 0.0,
+        "the time-aware bound runs"
+    );
+    let setup = Setup::new(&index, &query, &options, vec![1.0; 3]);
+    let mut kept = crate::search::scan::setup::VisitTerms::default();
+    for c in 0..index.len() {
+        let candidate = &index.motions[c];
+        let mut own = vec![0.0; 3];
+        assert!(setup.tighten(c, candidate, &mut own, f64::INFINITY, &mut kept));
+        assert!((0..3).all(|k| kept.of(k).is_some()), "every curve's terms kept");
+        assert_eq!(
+            setup.tails(candidate, Some(&kept)),
+            setup.tails(candidate, None)
+        );
+    }
+}

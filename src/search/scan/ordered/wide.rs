@@ -5,7 +5,7 @@
 //! remaining curves' bounds (the first pass's, raised by the visit bounds), against the k-th
 //! best of the moment; the curves with the largest bounds go first.
 
-use super::{Visits, decide};
+use super::{VisitTerms, Visits, decide};
 use crate::search::dtw::{WIDE, cdtw_wide};
 use crate::search::index::MotionFeatures;
 use crate::search::scan::{Match, Outcome, Stage};
@@ -21,6 +21,8 @@ impl<'s> Visits<'s, '_> {
         let curves = self.setup.index.curve_names.len();
         let mut local = Vec::new();
         let mut batch: Vec<Waiting<'s>> = Vec::with_capacity(WIDE);
+        // The wide kernel's tails are the bounds' totals: the kept terms go unread.
+        let mut kept = VisitTerms::default();
         loop {
             let ended = self.stop.load(Ordering::Relaxed) || self.cancel.load(Ordering::Relaxed);
             let next = if ended { None } else { self.next_visit() };
@@ -35,7 +37,9 @@ impl<'s> Visits<'s, '_> {
             let threshold = self.best.threshold();
             let mut lower = total;
             if !self.setup.stages.visit.is_empty() {
-                let passed = self.setup.tighten(c, candidate, &mut own, threshold);
+                let passed = self
+                    .setup
+                    .tighten(c, candidate, &mut own, threshold, &mut kept);
                 lower = self.setup.weighted(&own);
                 if !passed {
                     let outcome = Outcome {
@@ -80,7 +84,14 @@ impl<'s> Visits<'s, '_> {
             for (c, candidate, lower, _) in batch.drain(..) {
                 local.push((
                     c,
-                    decide(self.setup, self.best, c, candidate, lower, threshold),
+                    decide(
+                        self.setup,
+                        self.best,
+                        c,
+                        candidate,
+                        (lower, threshold),
+                        None,
+                    ),
                 ));
             }
             return;
