@@ -92,36 +92,36 @@ impl Group {
         self.d1[m]
     }
 
-    /// Anti-diagonals `start..=end` (inlined into the caller's target features); returns the weighted sum of the lanes' partial bounds at
-    /// `end` (each the smaller of its last two anti-diagonals' tailed minima) when `checking`.
+    /// Anti-diagonal `s` of a slice ending at `end` (inlined into the caller's target
+    /// features); returns the weighted sum of the lanes' partial bounds at `end` (each the
+    /// smaller of its last two anti-diagonals' tailed minima) when `checking`, 0 otherwise and
+    /// before the end.
     #[inline(always)]
-    pub(super) fn slice<const C: u8>(
+    pub(super) fn step<const C: u8>(
         &mut self,
         (m, r): (usize, usize),
         terms: &BandTerms,
-        (start, end): (usize, usize),
+        (s, end): (usize, usize),
         checking: bool,
     ) -> f64 {
+        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+        let hi = s.min(m - 1).min((s + r) / 2);
+        let n = hi + 1 - lo;
+        cells::<C>(self, m, terms.at(s, lo), s, lo, n);
         let mut result = 0.0;
-        for s in start..=end {
-            let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-            let hi = s.min(m - 1).min((s + r) / 2);
-            let n = hi + 1 - lo;
-            cells::<C>(self, m, terms.at(s, lo), s, lo, n);
-            if checking && s + 1 >= end {
-                let bound = tailed_min(self, m, s, lo, n);
-                if s == end {
-                    result = (0..GROUP)
-                        .map(|l| self.weights[l] * fmin(bound[l], self.previous[l]))
-                        .sum();
-                }
-                self.previous = bound;
+        if checking && s + 1 >= end {
+            let bound = tailed_min(self, m, s, lo, n);
+            if s == end {
+                result = (0..GROUP)
+                    .map(|l| self.weights[l] * fmin(bound[l], self.previous[l]))
+                    .sum();
             }
-            self.d0[lo] = INF;
-            self.d0[hi + 2] = INF;
-            std::mem::swap(&mut self.d2, &mut self.d1);
-            std::mem::swap(&mut self.d1, &mut self.d0);
+            self.previous = bound;
         }
+        self.d0[lo] = INF;
+        self.d0[hi + 2] = INF;
+        std::mem::swap(&mut self.d2, &mut self.d1);
+        std::mem::swap(&mut self.d1, &mut self.d0);
         result
     }
 }

@@ -147,16 +147,23 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
             last
         };
         let mut total_bound = 0.0;
-        for group in groups.iter_mut() {
-            total_bound += group.slice::<C>((m, r), &terms, (start, end), checking);
-        }
         if interleave {
             for s in start..=end {
+                // A group's anti-diagonal between two of a curve's: the curve's reads find
+                // its last stores done.
+                for group in groups.iter_mut() {
+                    total_bound += group.step::<C>((m, r), &terms, (s, end), checking);
+                }
                 for lane in lanes.iter_mut() {
                     total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
                 }
             }
         } else {
+            for group in groups.iter_mut() {
+                for s in start..=end {
+                    total_bound += group.step::<C>((m, r), &terms, (s, end), checking);
+                }
+            }
             for lane in lanes.iter_mut() {
                 for s in start..=end {
                     total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);

@@ -170,7 +170,10 @@ fn the_tails_from_the_visit_bounds_terms_equal_the_tails_computed_afresh() {
         let candidate = &index.motions[c];
         let mut own = vec![0.0; 3];
         assert!(setup.tighten(c, candidate, &mut own, f64::INFINITY, &mut kept));
-        assert!((0..3).all(|k| kept.of(k).is_some()), "every curve's terms kept");
+        assert!(
+            (0..3).all(|k| kept.of(k).is_some()),
+            "every curve's terms kept"
+        );
         assert_eq!(
             setup.tails(candidate, Some(&kept)),
             setup.tails(candidate, None)
