@@ -23,8 +23,8 @@ mod wide;
 /// bounds prune little, so lanes of full cDTWs beat one early-abandoning cDTW at a time).
 const WIDE_VISITS_SHARE: f64 = 0.25;
 
-/// The first pass's pilots are the k smallest finer bounds among the candidates with the
-/// this-many-times-k smallest summary bounds.
+/// The first pass's pilots come from the candidates with the this-many-times-k smallest
+/// summary bounds.
 const PILOT_POOL: usize = 8;
 
 /// Candidates per block of the first pass, at most.
@@ -167,8 +167,9 @@ fn first_pass(
 /// The first pass with [`EarlyThreshold::Pilots`] from the table, in two rounds: the summary
 /// level for every candidate (cheap); then the pilots decided at once: of the
 /// [`PILOT_POOL`] x k candidates with the smallest summary bounds, the k with the smallest
-/// finer bounds (for k nearest); then the finer level for every other candidate, which
-/// already stops at a threshold from a real distance. (Deciding the most promising candidate
+/// diagonal-path costs with a time cost, the smallest finer bounds without (for k nearest);
+/// then the finer level for every other candidate, which already stops at a threshold from a
+/// real distance. (Deciding the most promising candidate
 /// of each block as it was reached, the pass before, spent a full cDTW on a poor first
 /// choice more often: docs/results.md §4.)
 fn first_pass_with_pilots(
@@ -231,9 +232,9 @@ fn first_pass_with_pilots(
             (*t, *p) = (*total, true);
         }
     }
-    pool.sort_unstable_by(by_bound);
+    let pilots = choose_pilots(setup, candidates, &mut pool, neighbours);
     let mut early = Vec::new();
-    for &(total, slot) in pool.iter().take(neighbours) {
+    for &(total, slot) in &pilots {
         let own = bounds
             .get(slot * curves..(slot + 1) * curves)
             .unwrap_or(&[]);
@@ -265,6 +266,39 @@ fn first_pass_with_pilots(
         });
     }
     FirstPassBounds { bounds, early }
+}
+
+/// The k pilots (weighted bound, slot) of the `pool` (finer bounds done), for k nearest.
+fn choose_pilots(
+    setup: &Setup<'_>,
+    candidates: &[usize],
+    pool: &mut [(f64, usize)],
+    neighbours: usize,
+) -> Vec<(f64, usize)> {
+    let by_bound = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    // With a time cost, the pool's smallest diagonal-path costs (upper bounds) name the pilots:
+    // the time term keeps the warping paths near the diagonal, so its cost tracks the distance
+    // more closely than the lower bounds do (docs/results.md §4); without one, its smallest
+    // bounds.
+    if setup.options.cost.time_weight() > 0.0 {
+        let mut by_upper: Vec<(f64, usize, f64)> = pool
+            .iter()
+            .filter_map(|&(total, slot)| {
+                let c = *candidates.get(slot)?;
+                let m = setup.index.motions.get(c)?;
+                Some((setup.diagonal_cost(m), slot, total))
+            })
+            .collect();
+        by_upper.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        by_upper
+            .iter()
+            .take(neighbours)
+            .map(|&(_, slot, total)| (total, slot))
+            .collect()
+    } else {
+        pool.sort_unstable_by(by_bound);
+        pool.iter().take(neighbours).copied().collect()
+    }
 }
 
 /// Decides a pilot at `slot` with first-pass bounds `own` (its curves first) and
