@@ -181,8 +181,13 @@ fn first_pass_with_pilots(
     block: usize,
 ) -> FirstPassBounds {
     let curves = setup.index.curve_names.len().max(1);
-    let threads = thread_count(setup.options.threads);
     let n = candidates.len();
+    // A small library's rounds take tens of microseconds: less than a second thread's start.
+    let threads = if n < 4096 {
+        1
+    } else {
+        thread_count(setup.options.threads)
+    };
     let mut bounds = vec![0.0; n * curves];
     let mut totals = vec![0.0; n];
     {
