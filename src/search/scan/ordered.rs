@@ -77,7 +77,12 @@ pub(super) fn ordered_scan(
             *o = outcome;
         }
     }
-    start_from_diagonals(setup, candidates, &order, best);
+    // With a time cost the pilots were the smallest diagonal costs of the most promising
+    // candidates, and their distances are the threshold: the first candidates' diagonals
+    // would seldom lower it.
+    if first.early.is_empty() || setup.options.cost.time_weight() == 0.0 {
+        start_from_diagonals(setup, candidates, &order, best);
+    }
     let visits = Visits {
         setup,
         candidates,

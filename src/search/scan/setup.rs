@@ -235,12 +235,11 @@ impl<'a> Setup<'a> {
         let mut total = 0.0;
         for (curve, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
             let w = self.weight(curve);
-            let sum: f64 = q
-                .values
-                .iter()
-                .zip(&c.values)
-                .map(|(x, y)| cost.value_cost(x - y))
-                .sum();
+            let sum = if cost == CostMode::Squared {
+                diagonal_sum::<true>(&q.values, &c.values)
+            } else {
+                diagonal_sum::<false>(&q.values, &c.values)
+            };
             total += w * sum;
         }
         // Summation order differs from cDTW's: leave room for rounding.
@@ -360,4 +359,26 @@ fn suffix_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f6
         acc += cost.value_cost(d);
         out[i] = acc;
     }
+}
+
+/// The value costs of the diagonal path of `a` against `b`, in eight partial sums (one running
+/// sum is a chain of dependent additions as long as the curve).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
+fn diagonal_sum<const SQUARED: bool>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut partial = [0.0f64; 8];
+    let full = n / 8 * 8;
+    for (x, y) in a[..full].chunks_exact(8).zip(b[..full].chunks_exact(8)) {
+        for l in 0..8 {
+            let d = x[l] - y[l];
+            partial[l] += if SQUARED { d * d } else { d.abs() };
+        }
+    }
+    let mut rest = 0.0;
+    for (x, y) in a[full..].iter().zip(&b[full..]) {
+        let d = x - y;
+        rest += if SQUARED { d * d } else { d.abs() };
+    }
+    partial.iter().sum::<f64>() + rest
 }
