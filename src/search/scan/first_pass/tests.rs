@@ -180,3 +180,31 @@ fn the_tails_from_the_visit_bounds_terms_equal_the_tails_computed_afresh() {
         );
     }
 }
+
+#[test]
+fn the_diagonal_cost_is_the_diagonal_paths_sum_and_bounds_the_distance_from_above() {
+    let (index, query) = index(5, 45, 3.0, 1.0);
+    for cost in COSTS {
+        let options = ScanOptions {
+            cost,
+            ..ScanOptions::default()
+        };
+        let setup = Setup::new(&index, &query, &options, vec![1.0, 0.5, 2.0]);
+        for candidate in index.motions.iter() {
+            let mut naive = 0.0;
+            let mut distance = 0.0;
+            for (k, w) in [1.0, 0.5, 2.0].into_iter().enumerate() {
+                let (q, c) = (&query.curves[k].values, &candidate.curves[k].values);
+                let sum: f64 = q.iter().zip(c).map(|(x, y)| cost.value_cost(x - y)).sum();
+                naive += w * sum;
+                distance += w * cdtw(q, c, index.params.band(), cost, f64::INFINITY);
+            }
+            let upper = setup.diagonal_cost(candidate);
+            assert!(
+                (upper - naive).abs() <= 1e-6 * naive.max(1.0),
+                "{cost:?}: {upper} vs {naive}"
+            );
+            assert!(upper >= distance, "{cost:?}: {upper} < {distance}");
+        }
+    }
+}
