@@ -103,12 +103,10 @@ impl Envelope {
         if nan(&self.upper) || nan(&self.lower) {
             return None;
         }
-        let larger = |a: f64, b: f64| if a >= b { a } else { b };
-        let smaller = |a: f64, b: f64| if a <= b { a } else { b };
         Some(Self {
             radius,
-            upper: widen(&self.upper, radius - r, larger),
-            lower: widen(&self.lower, radius - r, smaller),
+            upper: widen::<true>(&self.upper, radius - r),
+            lower: widen::<false>(&self.lower, radius - r),
         })
     }
 
@@ -121,8 +119,20 @@ impl Envelope {
     }
 }
 
-/// out[i] = the best of v[i - d], v[i], v[i + d], the outer indices clipped to the curve.
-fn widen(v: &[f64], d: usize, better: impl Fn(f64, f64) -> f64 + Copy) -> Vec<f64> {
+/// out[i] = the best of v[i - d], v[i], v[i + d] (the largest when `LARGER`, else the
+/// smallest), the outer indices clipped to the curve. Compiled for the wider vector units too
+/// (the time-aware bound widens seven envelopes per curve of every query).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
+fn widen<const LARGER: bool>(v: &[f64], d: usize) -> Vec<f64> {
+    let better = |a: f64, b: f64| {
+        if LARGER {
+            if a >= b { a } else { b }
+        } else if a <= b {
+            a
+        } else {
+            b
+        }
+    };
     let m = v.len();
     let at = |i: usize| {
         better(
