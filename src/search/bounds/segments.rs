@@ -35,6 +35,16 @@ pub fn segment_means(v: &[f64], width: usize) -> Vec<f64> {
 }
 
 impl SegmentMeans {
+    /// Segments every part has (they are equal when built by [`SegmentMeans::new`]).
+    fn segments(&self) -> usize {
+        self.len
+            .len()
+            .min(self.mean_low.len())
+            .min(self.mean_high.len())
+            .min(self.upper.len())
+            .min(self.lower.len())
+    }
+
     /// Several curves' segments one curve after the other, for [`lb_segment_means_curves`]
     /// (the step of the first; they share the table's).
     pub fn concat<'a>(parts: impl IntoIterator<Item = &'a SegmentMeans>) -> Self {
@@ -186,8 +196,8 @@ fn curves_sums<const SQUARED: bool>(
         .len()
         .min(upper.len())
         .min(lower.len())
-        .min(query.len.len())
-        .min(out.len() * per_curve);
+        .min(query.segments())
+        .min(out.len().saturating_mul(per_curve));
     let curves = n / per_curve;
     // Past sums_of's chunk of 64 terms it adds them otherwise: leave those to it.
     if per_curve > 64 {
@@ -260,7 +270,7 @@ fn sums_of<const SQUARED: bool>(
         .len()
         .min(upper.len())
         .min(lower.len())
-        .min(query.len.len().saturating_sub(from));
+        .min(query.segments().saturating_sub(from));
     let at = from..from + n;
     let (len, qu, ql) = (
         &query.len[at.clone()],
@@ -370,6 +380,28 @@ mod tests {
                 assert!(expected > 0.0, "the draw bounds something");
             }
         }
+    }
+
+    #[test]
+    fn a_query_with_parts_of_unequal_lengths_bounds_what_every_part_covers() {
+        let mut rng = SplitMix64::new(13);
+        let (mut query, [mean, upper, lower]) = draw(&mut rng, 20);
+        query.upper.truncate(13);
+        let mut out = vec![f64::NAN; 4];
+        lb_segment_means_curves(&query, (&mean, &upper, &lower), 5, CostMode::Abs, &mut out);
+        // Curves 0 and 1 lie within the 13 segments every part has; 2 and 3 are left alone.
+        assert!(out[..2].iter().all(|b| b.is_finite()), "{out:?}");
+        assert!(out[2..].iter().all(|b| b.is_nan()), "{out:?}");
+        // A count of segments per curve past any length reads nothing (and does not overflow).
+        let mut untouched = vec![f64::NAN; 2];
+        lb_segment_means_curves(
+            &query,
+            (&mean, &upper, &lower),
+            usize::MAX,
+            CostMode::Abs,
+            &mut untouched,
+        );
+        assert!(untouched.iter().all(|b| b.is_nan()));
     }
 
     #[test]

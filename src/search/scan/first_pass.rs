@@ -464,7 +464,7 @@ impl Setup<'_> {
         sample.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut uppers: Vec<f64> = sample
             .iter()
-            .take(4 * neighbours)
+            .take(neighbours.saturating_mul(4))
             .filter_map(|&(_, c)| self.index.motions.get(c))
             .map(|m| self.diagonal_cost(m))
             .collect();

@@ -300,4 +300,35 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn a_huge_k_returns_every_candidate_for_every_exact_mode() {
+        // k times the pilot pool overflowed (a debug build panicked).
+        let params = IndexParams {
+            length: 16,
+            ..IndexParams::default()
+        };
+        let motion = |shift: f64| MotionFeatures {
+            curves: vec![crate::search::index::CurveFeatures::new(
+                (0..16)
+                    .map(|i| (f64::from(i) * 0.7 + shift).sin() * 20.0)
+                    .collect(),
+                &params,
+            )],
+        };
+        let motions = (0..6).map(|i| motion(f64::from(i))).collect();
+        let index = SearchIndex::from_motions(params, vec!["a".into()], motions);
+        for bound in [BoundMode::Cascade, BoundMode::Kim, BoundMode::Keogh] {
+            let options = ScanOptions {
+                kind: QueryKind::Nearest(usize::MAX / 4),
+                bound,
+                exclude: vec![0],
+                ..ScanOptions::default()
+            };
+            let query = &index.motions[0];
+            let result = scan(&index, query, &options, &AtomicBool::new(false), &NoSink);
+            let matches = result.map(|r| r.matches.len());
+            assert_eq!(matches, Ok(5), "{bound:?}");
+        }
+    }
 }

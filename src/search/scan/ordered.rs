@@ -222,7 +222,7 @@ fn first_pass_with_pilots(
     };
     let by_bound = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
     let mut pool: Vec<(f64, usize)> = totals.iter().copied().zip(0..).collect();
-    let size = (PILOT_POOL * neighbours).min(n);
+    let size = PILOT_POOL.saturating_mul(neighbours).min(n);
     if size > 0 && size < n {
         pool.select_nth_unstable_by(size - 1, by_bound);
     }
@@ -388,7 +388,7 @@ fn start_from_diagonals(setup: &Setup<'_>, candidates: &[usize], order: &[usize]
     };
     let mut uppers: Vec<f64> = order
         .iter()
-        .take(4 * neighbours)
+        .take(neighbours.saturating_mul(4))
         .filter_map(|&slot| {
             candidates
                 .get(slot)
