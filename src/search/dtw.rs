@@ -38,6 +38,15 @@ pub struct Tails<'a> {
 /// curve's weight and its tails.
 pub type Pair<'a> = (&'a [f64], &'a [f64], f64, Tails<'a>);
 
+/// The first and last cells (by row i) of anti-diagonal s = i + j inside an m x m matrix and
+/// the band |i - j| <= r: every anti-diagonal kernel walks these.
+#[inline(always)]
+fn band_span(s: usize, m: usize, r: usize) -> (usize, usize) {
+    let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
+    let hi = s.min(m - 1).min((s + r) / 2);
+    (lo, hi)
+}
+
 /// min for numbers that are never NaN: one instruction, where f64::min also handles NaN.
 #[inline(always)]
 fn fmin(a: f64, b: f64) -> f64 {
@@ -148,8 +157,7 @@ fn diagonal_in<const C: u8>(
         return f64::INFINITY;
     }
     for s in 1..=2 * (m - 1) {
-        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-        let hi = s.min(m - 1).min((s + r) / 2);
+        let (lo, hi) = band_span(s, m, r);
         let n = hi + 1 - lo;
         diagonal_cells::<C>((a, rev, m), terms, s, lo, n, d2, d1, d0);
         let row_min = if checking {

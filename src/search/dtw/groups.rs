@@ -7,7 +7,7 @@
 //! lane. Every lane computes each cell with the expression of [`super::diagonal_cells`]
 //! (c + min(min(diag, up), left)), so a finished lane equals [`super::cdtw`] bit for bit.
 
-use super::{BandTerms, Pair, fmin, local};
+use super::{BandTerms, Pair, band_span, fmin, local};
 
 /// Curves per group: one AVX-512 vector of f64.
 pub(super) const GROUP: usize = 8;
@@ -43,26 +43,12 @@ impl Group {
     /// The group of `pairs` ([`GROUP`] of them, each at least `m` long; tails of m + 1
     /// entries when `checking`).
     pub(super) fn new<const C: u8>(pairs: &[Pair<'_>], m: usize, checking: bool) -> Self {
-        let lane = |l: usize| pairs.get(l);
-        let transpose = |pick: &dyn Fn(&Pair<'_>) -> Option<f64>| -> V {
-            std::array::from_fn(|l| lane(l).and_then(pick).unwrap_or(0.0))
-        };
-        let a = (0..m)
-            .map(|i| transpose(&|p| p.0.get(i).copied()))
-            .collect();
-        let rev: Vec<V> = (0..m)
-            .rev()
-            .map(|j| transpose(&|p| p.1.get(j).copied()))
-            .collect();
+        let a = transposed(pairs, 0..m, |p, i| p.0.get(i));
+        let rev = transposed(pairs, (0..m).rev(), |p, j| p.1.get(j));
         let (rows, cols_rev) = if checking {
             (
-                (0..=m)
-                    .map(|i| transpose(&|p| p.3.rows.get(i).copied()))
-                    .collect(),
-                (0..=m)
-                    .rev()
-                    .map(|j| transpose(&|p| p.3.cols.get(j).copied()))
-                    .collect(),
+                transposed(pairs, 0..=m, |p, i| p.3.rows.get(i)),
+                transposed(pairs, (0..=m).rev(), |p, j| p.3.cols.get(j)),
             )
         } else {
             (Vec::new(), Vec::new())
@@ -72,7 +58,7 @@ impl Group {
             rev,
             rows,
             cols_rev,
-            weights: transpose(&|p| Some(p.2)),
+            weights: std::array::from_fn(|l| pairs.get(l).map_or(0.0, |p| p.2)),
             d2: vec![INF; m + 2],
             d1: vec![INF; m + 2],
             d0: vec![INF; m + 2],
@@ -104,8 +90,7 @@ impl Group {
         (s, end): (usize, usize),
         checking: bool,
     ) -> f64 {
-        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-        let hi = s.min(m - 1).min((s + r) / 2);
+        let (lo, hi) = band_span(s, m, r);
         let n = hi + 1 - lo;
         cells::<C>(self, m, terms.at(s, lo), s, lo, n);
         let mut result = 0.0;
@@ -124,6 +109,25 @@ impl Group {
         std::mem::swap(&mut self.d1, &mut self.d0);
         result
     }
+}
+
+/// One vector per index of `at`: lane l holds what `pick` reads of pair l there (0 for a lane
+/// without a pair or a value).
+fn transposed<'p>(
+    pairs: &'p [Pair<'_>],
+    at: impl Iterator<Item = usize>,
+    pick: impl Fn(&'p Pair<'_>, usize) -> Option<&'p f64>,
+) -> Vec<V> {
+    at.map(|i| {
+        std::array::from_fn(|l| {
+            pairs
+                .get(l)
+                .and_then(|p| pick(p, i))
+                .copied()
+                .unwrap_or(0.0)
+        })
+    })
+    .collect()
 }
 
 /// The `n` cells of anti-diagonal `s` from its first cell `lo` into `d0`, from `d1` (s - 1)

@@ -12,7 +12,7 @@
 //! since every path crosses one of any two consecutive anti-diagonals and costs are never
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
-use super::{fmin, local};
+use super::{band_span, fmin, local};
 use crate::search::params::CostMode;
 
 /// Lanes of the wide kernel: one AVX-512 vector of f64.
@@ -131,8 +131,7 @@ fn wide_in<const C: u8>(
         return finish(d1[1], abandon_above);
     }
     for s in 1..=2 * (m - 1) {
-        let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-        let hi = s.min(m - 1).min((s + r) / 2);
+        let (lo, hi) = band_span(s, m, r);
         let mut row_min = cells::<C>(a, rev, s, lo, hi, d2, d1, d0, checking);
         d0[lo] = INF;
         d0[hi + 2] = INF;

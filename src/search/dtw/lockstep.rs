@@ -4,7 +4,7 @@
 //! eight at a time in the lanes of a vector ([`super::groups`]), the rest one by one.
 
 use super::groups::{GROUP, Group, fits};
-use super::{BandTerms, PAD, Pair, cdtw, diagonal_cells, fmin, local, tailed_min};
+use super::{BandTerms, PAD, Pair, band_span, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
 
 /// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
@@ -127,16 +127,15 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
         .iter()
         .map(|pair| Lane::new::<C>(pair, m, checking))
         .collect();
-    // Each curve advances a slice of CHECK_EVERY anti-diagonals at a time, so that its rolling
-    // anti-diagonals stay in the first-level cache (ten curves' at length 1024 do not); its
-    // partial bound is taken on the slice's last two anti-diagonals, and the candidate
-    // abandons once their weighted sum passes the threshold: at most a slice later than on
-    // every anti-diagonal, with the tails' minima computed on two anti-diagonals in a slice.
+    // The anti-diagonals go in slices of CHECK_EVERY: each curve's partial bound is taken on a
+    // slice's last two, and the candidate abandons once their weighted sum passes the
+    // threshold (at most a slice later than on every anti-diagonal, with the tails' minima
+    // computed on two anti-diagonals in a slice). Within a slice the curves take turns
+    // anti-diagonal by anti-diagonal while all their rolling anti-diagonals fit in the
+    // first-level cache (an anti-diagonal then reads the one before from the cache, where
+    // reading it right after its stores, shifted by a cell, waits on them); past that (ten
+    // curves' at length 1024) each curve advances the whole slice in turn.
     let last = 2 * (m - 1);
-    // The curves take turns anti-diagonal by anti-diagonal while all their rolling
-    // anti-diagonals fit in the first-level cache: an anti-diagonal then reads the one before
-    // from the cache, where reading it right after its stores, shifted by a cell, waits on
-    // them. Past that, each curve advances a slice at a time.
     let bytes = lanes.len() * (r + 1 + PAD) * 5 * std::mem::size_of::<f64>();
     let interleave = bytes <= INTERLEAVE_BYTES;
     let mut start = 1;
@@ -210,8 +209,7 @@ fn advance<const C: u8>(
         d0,
         previous_bound,
     } = lane;
-    let lo = s.saturating_sub(m - 1).max(s.saturating_sub(r).div_ceil(2));
-    let hi = s.min(m - 1).min((s + r) / 2);
+    let (lo, hi) = band_span(s, m, r);
     let n = hi + 1 - lo;
     diagonal_cells::<C>((a, rev, m), terms, s, lo, n, d2, d1, d0);
     let mut weighted = 0.0;

@@ -369,36 +369,13 @@ impl Setup<'_> {
         out: &mut [f64],
         means: Option<&[[crate::search::bounds::SegmentMeans; 2]]>,
     ) -> f64 {
-        // Every curve's summary segments in one call, when the query has them all.
-        let n = pass.summary_segments;
-        let row = c * pass.curves * n..(c + 1) * pass.curves * n;
-        let all = self
-            .stages
-            .summary_means()
-            .filter(|s| s.len.len() == pass.curves * n);
-        let mut segments = [0.0f64; 16];
-        let together = match (all, out.len() <= segments.len()) {
-            (Some(query), true) => match (
-                pass.summary_mean.get(row.clone()),
-                pass.summary_upper.get(row.clone()),
-                pass.summary_lower.get(row),
-            ) {
-                (Some(mean), Some(upper), Some(lower)) => {
-                    let cost = self.options.cost;
-                    let out = &mut segments[..out.len()];
-                    lb_segment_means_curves(query, (mean, upper, lower), n, cost, out);
-                    true
-                }
-                _ => false,
-            },
-            _ => false,
-        };
+        let together = self.summary_segments_together(pass, c, out.len());
         let mut total = 0.0;
         for (curve, slot) in out.iter_mut().enumerate() {
             let Some(mut b) = self.table_kim(pass, c, curve) else {
                 continue;
             };
-            let s = if together {
+            let s = if let Some(segments) = &together {
                 segments.get(curve).copied()
             } else {
                 self.table_segments(pass, c, curve, means, 0)
@@ -410,6 +387,29 @@ impl Setup<'_> {
             total += b * self.weight(curve);
         }
         total
+    }
+
+    /// The summary segment bounds of candidate `c`'s `curves` curves in one call
+    /// ([`lb_segment_means_curves`]), when the query has them all and they are at most 16.
+    fn summary_segments_together(
+        &self,
+        pass: &FirstPass,
+        c: usize,
+        curves: usize,
+    ) -> Option<[f64; 16]> {
+        let n = pass.summary_segments;
+        let query = self.stages.summary_means()?;
+        let mut segments = [0.0f64; 16];
+        if query.len.len() != pass.curves * n || curves > segments.len() {
+            return None;
+        }
+        let row = c * pass.curves * n..(c + 1) * pass.curves * n;
+        let mean = pass.summary_mean.get(row.clone())?;
+        let upper = pass.summary_upper.get(row.clone())?;
+        let lower = pass.summary_lower.get(row)?;
+        let out = &mut segments[..curves];
+        lb_segment_means_curves(query, (mean, upper, lower), n, self.options.cost, out);
+        Some(segments)
     }
 
     /// The finer level: raises each curve's bound by the finer segment means, stopping once

@@ -220,7 +220,6 @@ fn first_pass_with_pilots(
         QueryKind::Nearest(k) => k,
         QueryKind::Range => 0,
     };
-    let by_bound = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
     let mut pool: Vec<(f64, usize)> = totals.iter().copied().zip(0..).collect();
     let size = PILOT_POOL.saturating_mul(neighbours).min(n);
     if size > 0 && size < n {
@@ -278,6 +277,11 @@ fn first_pass_with_pilots(
     FirstPassBounds { bounds, early }
 }
 
+/// Orders (value, slot) pairs by value, ties by slot (library order).
+fn by_bound(a: &(f64, usize), b: &(f64, usize)) -> std::cmp::Ordering {
+    a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+}
+
 /// The k pilots (weighted bound, slot) of the `pool` (finer bounds done), for k nearest.
 fn choose_pilots(
     setup: &Setup<'_>,
@@ -285,7 +289,6 @@ fn choose_pilots(
     pool: &mut [(f64, usize)],
     neighbours: usize,
 ) -> Vec<(f64, usize)> {
-    let by_bound = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
     // With a time cost, the pool's smallest diagonal-path costs (upper bounds) name the pilots:
     // the time term keeps the warping paths near the diagonal, so its cost tracks the distance
     // more closely than the lower bounds do (docs/results.md §4); without one, its smallest
@@ -299,7 +302,7 @@ fn choose_pilots(
                 Some((setup.diagonal_cost(m), slot, total))
             })
             .collect();
-        by_upper.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        by_upper.sort_unstable_by(|a, b| by_bound(&(a.0, a.1), &(b.0, b.1)));
         by_upper
             .iter()
             .take(neighbours)
@@ -375,7 +378,7 @@ fn visit_order(
             !setup.prunes(total, stop_at) && !done_early.get(slot).copied().unwrap_or(false)
         })
         .collect();
-    keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    keyed.sort_unstable_by(by_bound);
     keyed.into_iter().map(|(_, slot)| slot).collect()
 }
 

@@ -31,6 +31,13 @@ impl VisitTerms {
         }
     }
 
+    /// Where curve `curve`'s row terms go, marked as computed (the time-aware visit bound and
+    /// the tails read them under the same condition: the query has the curve's levels).
+    fn slot(&mut self, curve: usize) -> Option<&mut Vec<f64>> {
+        *self.have.get_mut(curve)? = true;
+        self.time.get_mut(curve)
+    }
+
     /// Curve `curve`'s row terms, when the visit bounds computed them.
     pub(super) fn of(&self, curve: usize) -> Option<&[f64]> {
         self.have
@@ -164,22 +171,12 @@ impl<'a> Setup<'a> {
                     continue;
                 }
                 let enough = *bound + (threshold - total) / w;
-                let b = match stage {
-                    VisitBound::TimeAware => match (
-                        self.time_levels.as_ref().and_then(|l| l.get(curve)),
-                        keep.time.get_mut(curve),
-                    ) {
-                        (Some(levels), Some(terms)) => {
-                            let b = levels.bound(&c.values, self.options.cost, terms);
-                            if let Some(have) = keep.have.get_mut(curve) {
-                                *have = true;
-                            }
-                            b
-                        }
-                        _ => self.visit_bound(stage, c_index, curve, c, enough, &mut scratch),
-                    },
-                    _ => self.visit_bound(stage, c_index, curve, c, enough, &mut scratch),
+                // The time-aware bound leaves its row terms in `keep`, for the tails.
+                let terms = match stage {
+                    VisitBound::TimeAware => keep.slot(curve).unwrap_or(&mut scratch),
+                    _ => &mut scratch,
                 };
+                let b = self.visit_bound(stage, c_index, curve, c, enough, terms);
                 if b > *bound {
                     total += w * (b - *bound);
                     *bound = b;
