@@ -584,6 +584,7 @@ pub fn dependent_cdtw(
     prev[m]
 }
 
+mod aligned;
 mod groups;
 mod lockstep;
 pub use lockstep::cdtw_sum;

@@ -7,6 +7,7 @@
 //! lane. Every lane computes each cell with the expression of [`super::diagonal_cells`]
 //! (c + min(min(diag, up), left)), so a finished lane equals [`super::cdtw`] bit for bit.
 
+use super::aligned::Lanes as A;
 use super::{BandTerms, Pair, band_span, fmin, local};
 
 /// Curves per group: one AVX-512 vector of f64.
@@ -17,24 +18,24 @@ type V = [f64; GROUP];
 const INF: V = [f64::INFINITY; GROUP];
 
 /// Whether a group's rolling anti-diagonals and stretches of curves, at band radius `r`, stay
-/// in the first-level cache (48 KiB here), where the group kernel beats the single-curve one
-/// (at length 1024, radius 204, it did not).
+/// in the first-level cache (48 KiB on the Xeon, 32 KiB on the EPYC), where the group kernel
+/// beats the single-curve one (at length 1024, radius 204, it did not).
 pub(super) fn fits(r: usize) -> bool {
     (r + 1) * std::mem::size_of::<V>() * 5 <= 40 * 1024
 }
 
 /// [`GROUP`] curve pairs, transposed: `a[i][l]` is curve l's query value at i.
 pub(super) struct Group {
-    a: Vec<V>,
+    a: Vec<A>,
     /// `rev[m - 1 - j][l]`: curve l's candidate value at j, so b[s - i] runs forward with i.
-    rev: Vec<V>,
+    rev: Vec<A>,
     /// `rows[i][l]` and `cols_rev[m - j][l]`: the tails (m + 1 entries, when checking).
-    rows: Vec<V>,
-    cols_rev: Vec<V>,
+    rows: Vec<A>,
+    cols_rev: Vec<A>,
     pub(super) weights: V,
-    d2: Vec<V>,
-    d1: Vec<V>,
-    d0: Vec<V>,
+    d2: Vec<A>,
+    d1: Vec<A>,
+    d0: Vec<A>,
     /// Each lane's tailed minimum of the anti-diagonal before.
     previous: V,
 }
@@ -59,13 +60,13 @@ impl Group {
             rows,
             cols_rev,
             weights: std::array::from_fn(|l| pairs.get(l).map_or(0.0, |p| p.2)),
-            d2: vec![INF; m + 2],
-            d1: vec![INF; m + 2],
-            d0: vec![INF; m + 2],
+            d2: vec![A::INF; m + 2],
+            d1: vec![A::INF; m + 2],
+            d0: vec![A::INF; m + 2],
             previous: INF,
         };
         let (a0, b0) = (group.a[0], group.rev[m - 1]);
-        group.d1[1] = std::array::from_fn(|l| local::<C>(a0[l] - b0[l], 0.0));
+        group.d1[1] = A(std::array::from_fn(|l| local::<C>(a0[l] - b0[l], 0.0)));
         if checking {
             let (r1, c1) = (group.rows[1], group.cols_rev[m - 1]);
             group.previous = std::array::from_fn(|l| group.d1[1][l] + r1[l].max(c1[l]));
@@ -75,7 +76,7 @@ impl Group {
 
     /// Each lane's distance, once every anti-diagonal is done.
     pub(super) fn distances(&self, m: usize) -> V {
-        self.d1[m]
+        self.d1[m].0
     }
 
     /// Anti-diagonal `s` of a slice ending at `end` (inlined into the caller's target
@@ -103,8 +104,8 @@ impl Group {
             }
             self.previous = bound;
         }
-        self.d0[lo] = INF;
-        self.d0[hi + 2] = INF;
+        self.d0[lo] = A::INF;
+        self.d0[hi + 2] = A::INF;
         std::mem::swap(&mut self.d2, &mut self.d1);
         std::mem::swap(&mut self.d1, &mut self.d0);
         result
@@ -117,15 +118,15 @@ fn transposed<'p>(
     pairs: &'p [Pair<'_>],
     at: impl Iterator<Item = usize>,
     pick: impl Fn(&'p Pair<'_>, usize) -> Option<&'p f64>,
-) -> Vec<V> {
+) -> Vec<A> {
     at.map(|i| {
-        std::array::from_fn(|l| {
+        A(std::array::from_fn(|l| {
             pairs
                 .get(l)
                 .and_then(|p| pick(p, i))
                 .copied()
                 .unwrap_or(0.0)
-        })
+        }))
     })
     .collect()
 }
@@ -165,7 +166,7 @@ fn cells<const C: u8>(group: &mut Group, m: usize, times: &[f64], s: usize, lo: 
         for lane in 0..GROUP {
             guard[lane] = fmin(guard[lane], v[lane]);
         }
-        *o = v;
+        *o = A(v);
     }
     std::hint::black_box(guard);
 }

@@ -12,6 +12,7 @@
 //! since every path crosses one of any two consecutive anti-diagonals and costs are never
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
+use super::aligned::Lanes as A;
 use super::{band_span, fmin, local};
 use crate::search::params::CostMode;
 
@@ -25,10 +26,10 @@ const INF: V = [f64::INFINITY; WIDE];
 /// Buffers reused by one thread's successive wide cDTWs.
 #[derive(Default)]
 struct Scratch {
-    rev: Vec<V>,
-    d2: Vec<V>,
-    d1: Vec<V>,
-    d0: Vec<V>,
+    rev: Vec<A>,
+    d2: Vec<A>,
+    d1: Vec<A>,
+    d0: Vec<A>,
 }
 
 thread_local! {
@@ -88,10 +89,14 @@ fn wide<const C: u8>(
         let Scratch { rev, d2, d1, d0 } = &mut *scratch;
         // rev[m - 1 - j] holds the lanes' values at j, so b[s - i] runs forward with i.
         rev.clear();
-        rev.extend((0..m).rev().map(|j| std::array::from_fn(|l| others[l][j])));
+        rev.extend(
+            (0..m)
+                .rev()
+                .map(|j| A(std::array::from_fn(|l| others[l][j]))),
+        );
         for buffer in [&mut *d2, &mut *d1, &mut *d0] {
             buffer.clear();
-            buffer.resize(m + 2, INF);
+            buffer.resize(m + 2, A::INF);
         }
         let tails = if tails.len() > m { tails } else { &[] };
         wide_in::<C>(
@@ -114,27 +119,29 @@ fn wide<const C: u8>(
 ))]
 fn wide_in<const C: u8>(
     a: &[f64],
-    rev: &[V],
+    rev: &[A],
     r: usize,
     abandon_above: V,
     tails: &[V],
-    [d2, d1, d0]: [&mut Vec<V>; 3],
+    [d2, d1, d0]: [&mut Vec<A>; 3],
 ) -> V {
     let m = a.len();
     let checking = abandon_above.iter().any(|t| t.is_finite());
     let mut alive = [true; WIDE];
     let tail = |i: usize| tails.get(i).copied().unwrap_or([0.0; WIDE]);
-    d1[1] = std::array::from_fn(|l| local::<C>(a[0] - rev[m - 1][l], 0.0));
+    d1[1] = A(std::array::from_fn(|l| {
+        local::<C>(a[0] - rev[m - 1][l], 0.0)
+    }));
     let first_tail = tail(1);
     let mut previous_min: V = std::array::from_fn(|l| d1[1][l] + first_tail[l]);
     if m == 1 {
-        return finish(d1[1], abandon_above);
+        return finish(d1[1].0, abandon_above);
     }
     for s in 1..=2 * (m - 1) {
         let (lo, hi) = band_span(s, m, r);
         let mut row_min = cells::<C>(a, rev, s, lo, hi, d2, d1, d0, checking);
-        d0[lo] = INF;
-        d0[hi + 2] = INF;
+        d0[lo] = A::INF;
+        d0[hi + 2] = A::INF;
         if checking {
             let t = tail(hi + 1);
             for l in 0..WIDE {
@@ -177,13 +184,13 @@ fn finish(d: V, abandon_above: V) -> V {
 #[inline(always)]
 fn cells<const C: u8>(
     a: &[f64],
-    rev: &[V],
+    rev: &[A],
     s: usize,
     lo: usize,
     hi: usize,
-    d2: &[V],
-    d1: &[V],
-    d0: &mut [V],
+    d2: &[A],
+    d1: &[A],
+    d0: &mut [A],
     checking: bool,
 ) -> V {
     let m = a.len();
@@ -216,7 +223,7 @@ fn cells<const C: u8>(
                 row_min[lane] = fmin(row_min[lane], v[lane]);
             }
         }
-        *o = v;
+        *o = A(v);
     }
     row_min
 }
