@@ -169,11 +169,27 @@ pub fn lb_segment_means_curves(
     } else {
         query.step
     };
-    if cost == CostMode::Squared {
-        curves_sums::<true>(query, (mean, upper, lower), per_curve, scale, out);
-    } else {
-        curves_sums::<false>(query, (mean, upper, lower), per_curve, scale, out);
-    }
+    let mut run = |terms: &mut [[f64; TERMS]; 2]| {
+        if cost == CostMode::Squared {
+            curves_sums::<true>(query, (mean, upper, lower), per_curve, scale, out, terms);
+        } else {
+            curves_sums::<false>(query, (mean, upper, lower), per_curve, scale, out, terms);
+        }
+    };
+    // The term buffers are the thread's, reused: zeroing two fresh ones of 2 KiB took as long
+    // as the bounds of a candidate's ten curves.
+    TERMS_BUFFERS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut terms) => run(&mut terms),
+        Err(_) => run(&mut [[0.0; TERMS]; 2]),
+    });
+}
+
+/// Terms [`curves_sums`] buffers at a time.
+const TERMS: usize = 256;
+
+thread_local! {
+    static TERMS_BUFFERS: std::cell::RefCell<[[f64; TERMS]; 2]> =
+        const { std::cell::RefCell::new([[0.0; TERMS]; 2]) };
 }
 
 #[multiversion::multiversion(targets(
@@ -187,10 +203,11 @@ fn curves_sums<const SQUARED: bool>(
     per_curve: usize,
     scale: f64,
     out: &mut [f64],
+    [ta, tb]: &mut [[f64; TERMS]; 2],
 ) {
     // Curves a few at a time: every term of theirs into a buffer by element-wise loops, then
     // each curve's sums as `sums_of` takes them (so the bounds are the same bit for bit).
-    const BUFFER: usize = 256;
+    const BUFFER: usize = TERMS;
     let per_curve = per_curve.max(1);
     let n = mean
         .len()
@@ -213,7 +230,6 @@ fn curves_sums<const SQUARED: bool>(
         return;
     }
     let group = BUFFER / per_curve;
-    let (mut ta, mut tb) = ([0.0f64; BUFFER], [0.0f64; BUFFER]);
     for first in (0..curves).step_by(group) {
         let count = group.min(curves - first);
         let at = first * per_curve..(first + count) * per_curve;

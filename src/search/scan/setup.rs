@@ -11,6 +11,7 @@ use crate::search::bounds::{
 use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
 use crate::search::params::{BoundMode, CostMode};
+use std::sync::OnceLock;
 
 /// What a candidate's visit bounds computed that its cDTW's tails read again: each curve's
 /// per-row terms of the time-aware bound ([`TimeLevels::bound`]), when computed. One per
@@ -60,8 +61,10 @@ pub(super) struct Setup<'a> {
     pub(super) range_threshold: f64,
     pub(super) stages: Stages,
     /// The query's time levels, one per curve, when the cascade runs with a time cost: for the
-    /// time-aware bound and for the column tails of early abandoning.
-    pub(super) time_levels: Option<Vec<TimeLevels>>,
+    /// time-aware bound and for the column tails of early abandoning. Each is built when first
+    /// read ([`Setup::levels`]): a query decided by its pilots and the first pass reads none,
+    /// and a visit's time-aware bound often stops after a few curves.
+    time_levels: Option<Vec<OnceLock<TimeLevels>>>,
 }
 
 impl<'a> Setup<'a> {
@@ -74,13 +77,7 @@ impl<'a> Setup<'a> {
     ) -> Self {
         let band = index.params.band();
         let time_levels = (options.bound == BoundMode::Cascade && options.cost.time_weight() > 0.0)
-            .then(|| {
-                query
-                    .curves
-                    .iter()
-                    .map(|c| TimeLevels::new(&c.values, band, options.cost))
-                    .collect()
-            });
+            .then(|| query.curves.iter().map(|_| OnceLock::new()).collect());
         Self {
             index,
             query,
@@ -93,6 +90,13 @@ impl<'a> Setup<'a> {
             stages: Stages::new(index, query, options),
             time_levels,
         }
+    }
+
+    /// The query's time levels of curve `curve`, built on first use, when the scan has them.
+    pub(super) fn levels(&self, curve: usize) -> Option<&TimeLevels> {
+        let values = &self.query.curves.get(curve)?.values;
+        let cell = self.time_levels.as_ref()?.get(curve)?;
+        Some(cell.get_or_init(|| TimeLevels::new(values, self.band, self.options.cost)))
     }
 
     /// Whether a lower bound `bound` rules a candidate out against `threshold`: a k-nearest
@@ -217,7 +221,7 @@ impl<'a> Setup<'a> {
                 }
             }
             VisitBound::OnQuery => lb_keogh(&q.envelope, &c.values, cost, enough),
-            VisitBound::TimeAware => match self.time_levels.as_ref().and_then(|l| l.get(curve)) {
+            VisitBound::TimeAware => match self.levels(curve) {
                 Some(levels) => levels.bound(&c.values, cost, scratch),
                 None => 0.0,
             },
@@ -312,7 +316,7 @@ impl<'a> Setup<'a> {
             .map(|(curve, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
                 suffix_terms(&q.values, &c.envelope, cost, &mut rows);
-                match self.time_levels.as_ref().and_then(|l| l.get(curve)) {
+                match self.levels(curve) {
                     Some(levels) => {
                         // The visit bounds' terms when they computed this curve's.
                         let terms = match kept.and_then(|k| k.of(curve)) {
