@@ -64,21 +64,22 @@ impl SegmentMeans {
 
     pub fn new(values: &[f64], envelope: &Envelope, width: usize, origin: f64, step: f64) -> Self {
         // In steps, moved by `side` times the rounding error.
-        let steps = |v: &[f64], side: f64| -> Vec<f64> {
-            segment_means(v, width)
-                .into_iter()
-                .map(|x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
+        let steps = |means: &[f64], side: f64| -> Vec<f64> {
+            means
+                .iter()
+                .map(|&x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
                 .collect()
         };
+        let means = segment_means(values, width);
         Self {
             len: values
                 .chunks(width.max(1))
                 .map(|c| c.len() as f64)
                 .collect(),
-            mean_low: steps(values, -1.0),
-            mean_high: steps(values, 1.0),
-            upper: steps(&envelope.upper, 1.0),
-            lower: steps(&envelope.lower, -1.0),
+            mean_low: steps(&means, -1.0),
+            mean_high: steps(&means, 1.0),
+            upper: steps(&segment_means(&envelope.upper, width), 1.0),
+            lower: steps(&segment_means(&envelope.lower, width), -1.0),
             step,
         }
     }
