@@ -177,8 +177,8 @@ pub fn lb_segment_means_curves(
             curves_sums::<false>(query, (mean, upper, lower), per_curve, scale, out, terms);
         }
     };
-    // The term buffers are the thread's, reused: zeroing two fresh ones of 2 KiB took as long
-    // as the bounds of a candidate's ten curves.
+    // The term buffers are the thread's, reused: two fresh ones were 4 KiB zeroed for every
+    // candidate (about 1% of a query's instructions at length 256).
     TERMS_BUFFERS.with(|cell| match cell.try_borrow_mut() {
         Ok(mut terms) => run(&mut terms),
         Err(_) => run(&mut [[0.0; TERMS]; 2]),
@@ -208,7 +208,6 @@ fn curves_sums<const SQUARED: bool>(
 ) {
     // Curves a few at a time: every term of theirs into a buffer by element-wise loops, then
     // each curve's sums as `sums_of` takes them (so the bounds are the same bit for bit).
-    const BUFFER: usize = TERMS;
     let per_curve = per_curve.max(1);
     let n = mean
         .len()
@@ -230,7 +229,7 @@ fn curves_sums<const SQUARED: bool>(
         }
         return;
     }
-    let group = BUFFER / per_curve;
+    let group = TERMS / per_curve;
     for first in (0..curves).step_by(group) {
         let count = group.min(curves - first);
         let at = first * per_curve..(first + count) * per_curve;
