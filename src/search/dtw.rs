@@ -587,6 +587,7 @@ pub fn dependent_cdtw(
 mod aligned;
 mod groups;
 mod lockstep;
+mod sweep;
 pub use lockstep::cdtw_sum;
 
 mod lanes;

@@ -8,14 +8,11 @@
 //! (c + min(min(diag, up), left)), so a finished lane equals [`super::cdtw`] bit for bit.
 
 use super::aligned::Lanes as A;
-use super::{BandTerms, Pair, band_span, fmin, local};
+use super::sweep::{INF, V, pair};
+use super::{Pair, band_span, fmin, local};
 
 /// Curves per group: one AVX-512 vector of f64.
 pub(super) const GROUP: usize = 8;
-
-type V = [f64; GROUP];
-
-const INF: V = [f64::INFINITY; GROUP];
 
 /// Whether a group's rolling anti-diagonals and stretches of curves, at band radius `r`, stay
 /// in the first-level cache (48 KiB on the Xeon, 32 KiB on the EPYC), where the group kernel
@@ -35,9 +32,6 @@ pub(super) struct Group {
     pub(super) weights: V,
     d2: Vec<A>,
     d1: Vec<A>,
-    d0: Vec<A>,
-    /// Each lane's tailed minimum of the anti-diagonal before.
-    previous: V,
 }
 
 impl Group {
@@ -62,15 +56,9 @@ impl Group {
             weights: std::array::from_fn(|l| pairs.get(l).map_or(0.0, |p| p.2)),
             d2: vec![A::INF; m + 2],
             d1: vec![A::INF; m + 2],
-            d0: vec![A::INF; m + 2],
-            previous: INF,
         };
         let (a0, b0) = (group.a[0], group.rev[m - 1]);
         group.d1[1] = A(std::array::from_fn(|l| local::<C>(a0[l] - b0[l], 0.0)));
-        if checking {
-            let (r1, c1) = (group.rows[1], group.cols_rev[m - 1]);
-            group.previous = std::array::from_fn(|l| group.d1[1][l] + r1[l].max(c1[l]));
-        }
         group
     }
 
@@ -79,36 +67,28 @@ impl Group {
         self.d1[m].0
     }
 
-    /// Anti-diagonal `s` of a slice ending at `end` (inlined into the caller's target
-    /// features); returns the weighted sum of the lanes' partial bounds at `end` (each the
-    /// smaller of its last two anti-diagonals' tailed minima) when `checking`, 0 otherwise and
-    /// before the end.
+    /// Anti-diagonals `s` and s + 1 (s odd) of a slice ending at `end` (inlined into the
+    /// caller's target features); returns the weighted sum of the lanes' partial bounds at
+    /// `end` (each the smaller of its last two anti-diagonals' tailed minima) when `checking`
+    /// and s + 1 = `end`, 0 otherwise. `times` is [`super::sweep::time_table`]'s.
     #[inline(always)]
-    pub(super) fn step<const C: u8>(
+    pub(super) fn pair_step<const C: u8>(
         &mut self,
         (m, r): (usize, usize),
-        terms: &BandTerms,
+        times: &[f64],
         (s, end): (usize, usize),
         checking: bool,
     ) -> f64 {
-        let (lo, hi) = band_span(s, m, r);
-        let n = hi + 1 - lo;
-        cells::<C>(self, m, terms.at(s, lo), s, lo, n);
-        let mut result = 0.0;
-        if checking && s + 1 >= end {
-            let bound = tailed_min(self, m, s, lo, n);
-            if s == end {
-                result = (0..GROUP)
-                    .map(|l| self.weights[l] * fmin(bound[l], self.previous[l]))
-                    .sum();
-            }
-            self.previous = bound;
+        pair::<C, false, A>(&self.a, &self.rev, times, s, r, &mut self.d2, &mut self.d1);
+        if !(checking && s + 1 == end) {
+            return 0.0;
         }
-        self.d0[lo] = A::INF;
-        self.d0[hi + 2] = A::INF;
-        std::mem::swap(&mut self.d2, &mut self.d1);
-        std::mem::swap(&mut self.d1, &mut self.d0);
-        result
+        // d2 holds anti-diagonal s now, d1 holds s + 1.
+        let first = tailed_min(self, &self.d2, m, s, r);
+        let last = tailed_min(self, &self.d1, m, s + 1, r);
+        (0..GROUP)
+            .map(|l| self.weights[l] * fmin(last[l], first[l]))
+            .sum()
     }
 }
 
@@ -131,51 +111,13 @@ fn transposed<'p>(
     .collect()
 }
 
-/// The `n` cells of anti-diagonal `s` from its first cell `lo` into `d0`, from `d1` (s - 1)
-/// and `d2` (s - 2), cell i at index i + 1; `times` holds the cells' time terms.
-#[inline(always)]
-fn cells<const C: u8>(group: &mut Group, m: usize, times: &[f64], s: usize, lo: usize, n: usize) {
-    let Group {
-        a, rev, d2, d1, d0, ..
-    } = group;
-    let out = &mut d0[lo + 1..lo + 1 + n];
-    let up = &d1[lo..lo + n];
-    let left = &d1[lo + 1..lo + 1 + n];
-    let diag = &d2[lo..lo + n];
-    let ai = &a[lo..lo + n];
-    let first = m - 1 - (s - lo);
-    let bj = &rev[first..first + n];
-    let times = &times[..n];
-    // Running minima, taken out through an opaque copy at the end: a loop with this reduction
-    // is not vectorised across cells (gathering every lane), which the compiler otherwise
-    // chose over vectorising across the lanes.
-    let mut guard = INF;
-    for ((((((o, u), l), dg), x), y), &t) in out
-        .iter_mut()
-        .zip(up)
-        .zip(left)
-        .zip(diag)
-        .zip(ai)
-        .zip(bj)
-        .zip(times)
-    {
-        let mut v = [0.0; GROUP];
-        for lane in 0..GROUP {
-            v[lane] = local::<C>(x[lane] - y[lane], t) + fmin(fmin(dg[lane], u[lane]), l[lane]);
-        }
-        for lane in 0..GROUP {
-            guard[lane] = fmin(guard[lane], v[lane]);
-        }
-        *o = A(v);
-    }
-    std::hint::black_box(guard);
-}
-
-/// Each lane's min over anti-diagonal `s`'s `n` cells from `lo` of
+/// Each lane's min over anti-diagonal `s` (held in `d`, cell i at index i + 1) of
 /// D(i, j) + max(rows[i + 1], cols[j + 1]), as [`super::tailed_min`] takes it.
 #[inline(always)]
-fn tailed_min(group: &Group, m: usize, s: usize, lo: usize, n: usize) -> V {
-    let out = &group.d0[lo + 1..lo + 1 + n];
+fn tailed_min(group: &Group, d: &[A], m: usize, s: usize, r: usize) -> V {
+    let (lo, hi) = band_span(s, m, r);
+    let n = hi + 1 - lo;
+    let out = &d[lo + 1..lo + 1 + n];
     let rows = &group.rows[lo + 1..lo + 1 + n];
     let first = (m - 1 + lo).saturating_sub(s);
     let cols = &group.cols_rev[first..first + n];

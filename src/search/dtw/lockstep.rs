@@ -4,6 +4,7 @@
 //! eight at a time in the lanes of a vector ([`super::groups`]), the rest one by one.
 
 use super::groups::{GROUP, Group, fits};
+use super::sweep::time_table;
 use super::{BandTerms, PAD, Pair, band_span, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
 
@@ -111,6 +112,10 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
     let r = r.min(m - 1);
     let terms = BandTerms::new::<C>(r);
+    let mut times = Vec::new();
+    if C == 1 {
+        time_table(r, &mut times);
+    }
     // The first curves eight at a time in the lanes of a vector, while a group fits in the
     // cache; the rest one by one.
     let grouped = if fits(r) {
@@ -138,6 +143,8 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
     let last = 2 * (m - 1);
     let bytes = lanes.len() * (r + 1 + PAD) * 5 * std::mem::size_of::<f64>();
     let interleave = bytes <= INTERLEAVE_BYTES;
+    // Slices start at odd anti-diagonals and end at even ones (CHECK_EVERY and the last, 2(m -
+    // 1), are even), so the groups take them two at a time.
     let mut start = 1;
     while start <= last {
         let end = if checking {
@@ -147,20 +154,23 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
         };
         let mut total_bound = 0.0;
         if interleave {
-            for s in start..=end {
-                // A group's anti-diagonal between two of a curve's: the curve's reads find
-                // its last stores done.
-                for group in groups.iter_mut() {
-                    total_bound += group.step::<C>((m, r), &terms, (s, end), checking);
-                }
+            for s in (start..end).step_by(2) {
+                // The groups' two anti-diagonals between two of a curve's: the curve's reads
+                // find its last stores done.
                 for lane in lanes.iter_mut() {
                     total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
+                }
+                for group in groups.iter_mut() {
+                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), checking);
+                }
+                for lane in lanes.iter_mut() {
+                    total_bound += advance::<C>(lane, &terms, (m, r), s + 1, end, checking);
                 }
             }
         } else {
             for group in groups.iter_mut() {
-                for s in start..=end {
-                    total_bound += group.step::<C>((m, r), &terms, (s, end), checking);
+                for s in (start..end).step_by(2) {
+                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), checking);
                 }
             }
             for lane in lanes.iter_mut() {

@@ -1,0 +1,173 @@
+//! Two anti-diagonals of cDTW (SPEC §3) in one sweep, for the kernels whose cell is one vector
+//! of eight lanes ([`super::cdtw_wide`]'s eight candidates, [`super::cdtw_sum`]'s groups of
+//! eight curves): in place in two buffers, the second anti-diagonal's cell takes its three
+//! neighbours from registers, so a sweep loads two stored vectors per two cells where one
+//! anti-diagonal at a time loads three per cell. Every cell is c + min(min(diag, up), left),
+//! the expression of [`super::cdtw`], so a lane equals it bit for bit.
+
+use super::aligned::Lanes as A;
+use super::{band_span, fmin, local};
+
+/// One vector of the eight lanes.
+pub(super) type V = [f64; 8];
+
+/// Every lane infinite.
+pub(super) const INF: V = [f64::INFINITY; 8];
+
+/// The first curve's value at a cell: the same in every lane (a candidate's eight curves
+/// against one query curve) or one per lane (eight curves of one candidate).
+pub(super) trait Query: Copy {
+    /// The value lane `l` takes.
+    fn lane(&self, l: usize) -> f64;
+}
+
+impl Query for f64 {
+    #[inline(always)]
+    fn lane(&self, _: usize) -> f64 {
+        *self
+    }
+}
+
+impl Query for A {
+    #[inline(always)]
+    fn lane(&self, l: usize) -> f64 {
+        self.0[l]
+    }
+}
+
+/// The paper cost's time term |x - r| at x = 0..=2r: cell (t, i) has |i - j| = |2i - t| <= r,
+/// entry 2i - t + r (what [`pair`] reads when C = 1).
+pub(super) fn time_table(r: usize, table: &mut Vec<f64>) {
+    table.clear();
+    table.extend((0..=2 * r).map(|x| x.abs_diff(r) as f64));
+}
+
+/// One cell of each lane: c + min(min(diag, up), left), as [`super::cdtw`] computes it.
+#[inline(always)]
+pub(super) fn cell<const C: u8, X: Query>(x: X, y: &A, time: f64, dg: &V, up: &V, left: &V) -> V {
+    std::array::from_fn(|lane| {
+        local::<C>(x.lane(lane) - y[lane], time) + fmin(fmin(dg[lane], up[lane]), left[lane])
+    })
+}
+
+/// Folds a lane's cells into its smallest when `CHECK`.
+#[inline(always)]
+pub(super) fn keep<const CHECK: bool>(min: &mut V, v: &V) {
+    if CHECK {
+        for lane in 0..8 {
+            min[lane] = fmin(min[lane], v[lane]);
+        }
+    }
+}
+
+/// The cells of [`pair`] whose i has both cells in the band: the first curve's values, the
+/// second's for (s, i), and the two anti-diagonals' buffers from index i (d2) and i + 1 (d1).
+struct Sweep<'a, X> {
+    ai: &'a [X],
+    bj: &'a [A],
+    d2: &'a mut [A],
+    d1: &'a mut [A],
+}
+
+impl<X: Query> Sweep<'_, X> {
+    /// Runs the sweep from D(s, i - 1) = `before`, D(s - 1, i - 1) = `up` and the second
+    /// curve's values for (s + 1, i) = `y1`, with the time terms of (s, i) and (s + 1, i);
+    /// returns the last D(s, i) and D(s - 1, i).
+    #[inline(always)]
+    fn run<const C: u8, const CHECK: bool>(
+        self,
+        times: impl Iterator<Item = (f64, f64)>,
+        mut before: V,
+        mut up: V,
+        mut y1: A,
+        mins: &mut [V; 2],
+    ) -> (V, V) {
+        let cells = self.ai.iter().zip(self.bj).zip(self.d2).zip(self.d1);
+        for ((((&x, y0), o2), o1), (t0, t1)) in cells.zip(times) {
+            let (dg, left) = (o2.0, o1.0);
+            let v0 = cell::<C, X>(x, y0, t0, &dg, &up, &left);
+            *o2 = A(before);
+            let v1 = cell::<C, X>(x, &y1, t1, &up, &before, &v0);
+            *o1 = A(v1);
+            keep::<CHECK>(&mut mins[0], &v0);
+            keep::<CHECK>(&mut mins[1], &v1);
+            // Emits nothing; keeps LLVM's loop vectoriser, whose cost model misjudges this
+            // loop, from vectorising across cells with gathers (each cell is one vector).
+            std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
+            (before, up, y1) = (v0, left, *y0);
+        }
+        (before, up)
+    }
+}
+
+/// Anti-diagonals s and s + 1 in one sweep over i, in place: `d2` holds s - 2 and is left
+/// holding s, `d1` holds s - 1 and is left holding s + 1 (cell i at index i + 1, the ends
+/// infinite). Cell (s + 1, i) takes (s - 1, i - 1), (s, i - 1) and (s, i), all in registers
+/// by then, so a sweep loads each of its two inputs once for two cells, where one
+/// anti-diagonal per sweep loads three vectors per cell. D(s - 2, i - 1) is read from index
+/// i before D(s, i - 1) is stored there, and D(s - 1, i) from index i + 1 before D(s + 1, i).
+/// Returns each lane's smallest cell of s and of s + 1 when `CHECK` (infinity otherwise).
+/// `times[x]` is the paper cost's time term |x - r| (read only when C = 1): cell (t, i) has
+/// |i - j| = |2i - t| <= r, entry 2i - t + r.
+#[inline(always)]
+pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
+    a: &[X],
+    rev: &[A],
+    times: &[f64],
+    s: usize,
+    r: usize,
+    d2: &mut [A],
+    d1: &mut [A],
+) -> [V; 2] {
+    let m = a.len();
+    let (lo0, hi0) = band_span(s, m, r);
+    let (lo1, hi1) = band_span(s + 1, m, r);
+    let time = |t: usize, i: usize| if C == 1 { times[2 * i + r - t] } else { 0.0 };
+    // Lane values of the second curve at j = t - i.
+    let y = |t: usize, i: usize| &rev[m - 1 - (t - i)];
+    let mut mins = [INF, INF];
+    // D(s, i - 1) and D(s - 1, i - 1) for the next i.
+    let mut before = INF;
+    let mut up = d1[lo0].0;
+    let mut i = lo0;
+    if lo1 > lo0 {
+        // (s + 1, lo0) is outside the band.
+        let (dg, left) = (d2[i], d1[i + 1]);
+        let v = cell::<C, X>(a[i], y(s, i), time(s, i), &dg.0, &up, &left.0);
+        keep::<CHECK>(&mut mins[0], &v);
+        d2[i] = A(before);
+        d1[i + 1] = A::INF;
+        (before, up) = (v, left.0);
+        i += 1;
+    }
+    if i <= hi0 {
+        // Both cells of every i in i..=hi0 are in the band.
+        let y1 = rev[m - 2 - s + i];
+        let sweep = Sweep {
+            ai: &a[i..=hi0],
+            bj: &rev[m - 1 - s + i..=m - 1 - s + hi0],
+            d2: &mut d2[i..=hi0],
+            d1: &mut d1[i + 1..=hi0 + 1],
+        };
+        (before, up) = if C == 1 {
+            // (s, i) takes entry 2i + r - s, (s + 1, i) the one before.
+            let terms = times[2 * i + r - s - 1..].chunks_exact(2);
+            sweep.run::<C, CHECK>(terms.map(|t| (t[1], t[0])), before, up, y1, &mut mins)
+        } else {
+            sweep.run::<C, CHECK>(std::iter::repeat((0.0, 0.0)), before, up, y1, &mut mins)
+        };
+    }
+    d2[hi0 + 1] = A(before);
+    if hi1 > hi0 {
+        // (s, hi0 + 1) is outside the band.
+        let i = hi0 + 1;
+        let v = cell::<C, X>(a[i], y(s + 1, i), time(s + 1, i), &up, &before, &INF);
+        keep::<CHECK>(&mut mins[1], &v);
+        d1[i + 1] = A(v);
+    }
+    d2[lo0] = A::INF;
+    d2[hi0 + 2] = A::INF;
+    d1[lo1] = A::INF;
+    d1[hi1 + 2] = A::INF;
+    mins
+}
