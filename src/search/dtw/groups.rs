@@ -14,13 +14,6 @@ use super::{Pair, band_span, fmin, local};
 /// Curves per group: one AVX-512 vector of f64.
 pub(super) const GROUP: usize = 8;
 
-/// Whether a group's rolling anti-diagonals and stretches of curves, at band radius `r`, stay
-/// in the first-level cache (48 KiB on the Xeon, 32 KiB on the EPYC), where the group kernel
-/// beats the single-curve one (at length 1024, radius 204, it did not).
-pub(super) fn fits(r: usize) -> bool {
-    (r + 1) * std::mem::size_of::<V>() * 5 <= 40 * 1024
-}
-
 /// [`GROUP`] curve pairs, transposed: `a[i][l]` is curve l's query value at i.
 pub(super) struct Group {
     a: Vec<A>,

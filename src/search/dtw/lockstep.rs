@@ -1,9 +1,12 @@
 //! The weighted sum of independent cDTWs advanced in lockstep with early abandoning on the
-//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW. While the band is narrow enough
-//! (a group of eight curves' anti-diagonals in the first-level cache) the first curves go
-//! eight at a time in the lanes of a vector ([`super::groups`]), the rest one by one.
+//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW. The first curves go eight at a
+//! time in the lanes of a vector ([`super::groups`]), the rest one by one. (Groups were kept
+//! to radii whose three rolling anti-diagonals stayed in the first-level cache, which at
+//! length 1024 left all ten curves alone; with two anti-diagonals a sweep in two buffers the
+//! groups won there too: clip set 1024, knn 30 queries on one thread on the EPYC, paper 2.50
+//! to 1.76 ms, abs 2.66 to 1.92 ms.)
 
-use super::groups::{GROUP, Group, fits};
+use super::groups::{GROUP, Group};
 use super::sweep::time_table;
 use super::{BandTerms, PAD, Pair, band_span, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
@@ -116,13 +119,8 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
     if C == 1 {
         time_table(r, &mut times);
     }
-    // The first curves eight at a time in the lanes of a vector, while a group fits in the
-    // cache; the rest one by one.
-    let grouped = if fits(r) {
-        pairs.len() / GROUP * GROUP
-    } else {
-        0
-    };
+    // The first curves eight at a time in the lanes of a vector, the rest one by one.
+    let grouped = pairs.len() / GROUP * GROUP;
     let (in_groups, alone) = pairs.split_at(grouped);
     let mut groups: Vec<Group> = in_groups
         .chunks(GROUP)
