@@ -141,11 +141,12 @@ pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
         i += 1;
     }
     if i <= hi0 {
-        // Both cells of every i in i..=hi0 are in the band.
-        let y1 = rev[m - 2 - s + i];
+        // Both cells of every i in i..=hi0 are in the band, so j = s + 1 - i <= m - 1 (the
+        // sums are ordered so that no step goes below zero).
+        let y1 = rev[m + i - 2 - s];
         let sweep = Sweep {
             ai: &a[i..=hi0],
-            bj: &rev[m - 1 - s + i..=m - 1 - s + hi0],
+            bj: &rev[m + i - 1 - s..=m + hi0 - 1 - s],
             d2: &mut d2[i..=hi0],
             d1: &mut d1[i + 1..=hi0 + 1],
         };
