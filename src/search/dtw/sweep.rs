@@ -61,40 +61,48 @@ pub(super) fn keep<const CHECK: bool>(min: &mut V, v: &V) {
 }
 
 /// The cells of [`pair`] whose i has both cells in the band: the first curve's values, the
-/// second's for (s, i), and the two anti-diagonals' buffers from index i (d2) and i + 1 (d1).
+/// second's for (s, i) and for (s + 1, i) (the same stretch a value earlier), and the two
+/// anti-diagonals' buffers from index i (d2) and i + 1 (d1).
 struct Sweep<'a, X> {
     ai: &'a [X],
     bj: &'a [A],
+    bj1: &'a [A],
     d2: &'a mut [A],
     d1: &'a mut [A],
 }
 
 impl<X: Query> Sweep<'_, X> {
-    /// Runs the sweep from D(s, i - 1) = `before`, D(s - 1, i - 1) = `up` and the second
-    /// curve's values for (s + 1, i) = `y1`, with the time terms of (s, i) and (s + 1, i);
-    /// returns the last D(s, i) and D(s - 1, i).
+    /// Runs the sweep from D(s, i - 1) = `before` and D(s - 1, i - 1) = `up`, with the time
+    /// terms of (s, i) and (s + 1, i); returns the last D(s, i) and D(s - 1, i). (The second
+    /// curve's value for (s + 1, i) is (s, i - 1)'s, but carried in a register LLVM built it
+    /// from scalar pieces: loaded again it is one load.)
     #[inline(always)]
     fn run<const C: u8, const CHECK: bool>(
         self,
         times: impl Iterator<Item = (f64, f64)>,
         mut before: V,
         mut up: V,
-        mut y1: A,
         mins: &mut [V; 2],
     ) -> (V, V) {
-        let cells = self.ai.iter().zip(self.bj).zip(self.d2).zip(self.d1);
-        for ((((&x, y0), o2), o1), (t0, t1)) in cells.zip(times) {
+        let cells = self
+            .ai
+            .iter()
+            .zip(self.bj)
+            .zip(self.bj1)
+            .zip(self.d2)
+            .zip(self.d1);
+        for (((((&x, y0), y1), o2), o1), (t0, t1)) in cells.zip(times) {
             let (dg, left) = (o2.0, o1.0);
             let v0 = cell::<C, X>(x, y0, t0, &dg, &up, &left);
             *o2 = A(before);
-            let v1 = cell::<C, X>(x, &y1, t1, &up, &before, &v0);
+            let v1 = cell::<C, X>(x, y1, t1, &up, &before, &v0);
             *o1 = A(v1);
             keep::<CHECK>(&mut mins[0], &v0);
             keep::<CHECK>(&mut mins[1], &v1);
             // Emits nothing; keeps LLVM's loop vectoriser, whose cost model misjudges this
             // loop, from vectorising across cells with gathers (each cell is one vector).
             std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
-            (before, up, y1) = (v0, left, *y0);
+            (before, up) = (v0, left);
         }
         (before, up)
     }
@@ -143,19 +151,19 @@ pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
     if i <= hi0 {
         // Both cells of every i in i..=hi0 are in the band, so j = s + 1 - i <= m - 1 (the
         // sums are ordered so that no step goes below zero).
-        let y1 = rev[m + i - 2 - s];
         let sweep = Sweep {
             ai: &a[i..=hi0],
             bj: &rev[m + i - 1 - s..=m + hi0 - 1 - s],
+            bj1: &rev[m + i - 2 - s..=m + hi0 - 2 - s],
             d2: &mut d2[i..=hi0],
             d1: &mut d1[i + 1..=hi0 + 1],
         };
         (before, up) = if C == 1 {
             // (s, i) takes entry 2i + r - s, (s + 1, i) the one before.
             let terms = times[2 * i + r - s - 1..].chunks_exact(2);
-            sweep.run::<C, CHECK>(terms.map(|t| (t[1], t[0])), before, up, y1, &mut mins)
+            sweep.run::<C, CHECK>(terms.map(|t| (t[1], t[0])), before, up, &mut mins)
         } else {
-            sweep.run::<C, CHECK>(std::iter::repeat((0.0, 0.0)), before, up, y1, &mut mins)
+            sweep.run::<C, CHECK>(std::iter::repeat((0.0, 0.0)), before, up, &mut mins)
         };
     }
     d2[hi0 + 1] = A(before);
