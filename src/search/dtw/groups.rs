@@ -72,7 +72,16 @@ impl Group {
         (s, end): (usize, usize),
         checking: bool,
     ) -> f64 {
-        pair::<C, false, A>(&self.a, &self.rev, times, s, r, &mut self.d2, &mut self.d1);
+        pair::<C, A>(
+            false,
+            &self.a,
+            &self.rev,
+            times,
+            s,
+            r,
+            &mut self.d2,
+            &mut self.d1,
+        );
         if !(checking && s + 1 == end) {
             return 0.0;
         }

@@ -17,7 +17,7 @@
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
 use super::aligned::Lanes as A;
-use super::sweep::{INF, keep, pair, time_table};
+use super::sweep::{INF, pair, time_table};
 use super::{band_span, local};
 use crate::search::params::CostMode;
 
@@ -140,14 +140,8 @@ fn wide_in<const C: u8>(
     }
     // The 2(m - 1) anti-diagonals after the first, two per sweep: s and s + 1.
     for s in (1..2 * (m - 1)).step_by(2) {
-        pair::<C, false, f64>(a, rev, times, s, r, d2, d1);
+        let mins = pair::<C, f64>(checking, a, rev, times, s, r, d2, d1);
         if checking {
-            // The minima in a pass of their own over the stored anti-diagonals: taken inside
-            // the sweep, they made LLVM split its vectors into 128- and 256-bit pieces.
-            let mins = [(s, &**d2), (s + 1, &**d1)].map(|(t, d)| {
-                let (lo, hi) = band_span(t, m, r);
-                smallest(&d[lo + 1..=hi + 1])
-            });
             for (t, mut row_min) in [s, s + 1].into_iter().zip(mins) {
                 let tail = tail(band_span(t, m, r).1 + 1);
                 for l in 0..WIDE {
@@ -168,16 +162,6 @@ fn wide_in<const C: u8>(
     }
     // d1 holds the last anti-diagonal, 2(m - 1).
     std::array::from_fn(|l| if alive[l] { d1[m][l] } else { f64::INFINITY })
-}
-
-/// Each lane's smallest cell of an anti-diagonal's stored cells.
-#[inline(always)]
-fn smallest(cells: &[A]) -> V {
-    let mut min = INF;
-    for c in cells {
-        keep::<true>(&mut min, &c.0);
-    }
-    min
 }
 
 /// The result for m = 1: the single cell, or infinity above the threshold.

@@ -50,10 +50,10 @@ pub(super) fn cell<const C: u8, X: Query>(x: X, y: &A, time: f64, dg: &V, up: &V
     })
 }
 
-/// Folds a lane's cells into its smallest when `CHECK`.
+/// Folds a lane's cells into its smallest when `check`.
 #[inline(always)]
-pub(super) fn keep<const CHECK: bool>(min: &mut V, v: &V) {
-    if CHECK {
+fn keep(check: bool, min: &mut V, v: &V) {
+    if check {
         for lane in 0..8 {
             min[lane] = fmin(min[lane], v[lane]);
         }
@@ -77,8 +77,9 @@ impl<X: Query> Sweep<'_, X> {
     /// curve's value for (s + 1, i) is (s, i - 1)'s, but carried in a register LLVM built it
     /// from scalar pieces: loaded again it is one load.)
     #[inline(always)]
-    fn run<const C: u8, const CHECK: bool>(
+    fn run<const C: u8>(
         self,
+        check: bool,
         times: impl Iterator<Item = (f64, f64)>,
         mut before: V,
         mut up: V,
@@ -91,19 +92,25 @@ impl<X: Query> Sweep<'_, X> {
             .zip(self.bj1)
             .zip(self.d2)
             .zip(self.d1);
+        let [mut min0, mut min1] = *mins;
         for (((((&x, y0), y1), o2), o1), (t0, t1)) in cells.zip(times) {
             let (dg, left) = (o2.0, o1.0);
             let v0 = cell::<C, X>(x, y0, t0, &dg, &up, &left);
             *o2 = A(before);
             let v1 = cell::<C, X>(x, y1, t1, &up, &before, &v0);
             *o1 = A(v1);
-            keep::<CHECK>(&mut mins[0], &v0);
-            keep::<CHECK>(&mut mins[1], &v1);
+            // A branch on a run-time flag: folded in (or the loop split on it), the minima
+            // made LLVM split its vectors into 128- and 256-bit pieces.
+            if check {
+                min0 = std::array::from_fn(|l| fmin(min0[l], v0[l]));
+                min1 = std::array::from_fn(|l| fmin(min1[l], v1[l]));
+            }
             // Emits nothing; keeps LLVM's loop vectoriser, whose cost model misjudges this
             // loop, from vectorising across cells with gathers (each cell is one vector).
             std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
             (before, up) = (v0, left);
         }
+        *mins = [min0, min1];
         (before, up)
     }
 }
@@ -114,11 +121,12 @@ impl<X: Query> Sweep<'_, X> {
 /// by then, so a sweep loads each of its two inputs once for two cells, where one
 /// anti-diagonal per sweep loads three vectors per cell. D(s - 2, i - 1) is read from index
 /// i before D(s, i - 1) is stored there, and D(s - 1, i) from index i + 1 before D(s + 1, i).
-/// Returns each lane's smallest cell of s and of s + 1 when `CHECK` (infinity otherwise).
+/// Returns each lane's smallest cell of s and of s + 1 when `check` (infinity otherwise).
 /// `times[x]` is the paper cost's time term |x - r| (read only when C = 1): cell (t, i) has
 /// |i - j| = |2i - t| <= r, entry 2i - t + r.
 #[inline(always)]
-pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
+pub(super) fn pair<const C: u8, X: Query>(
+    check: bool,
     a: &[X],
     rev: &[A],
     times: &[f64],
@@ -142,7 +150,7 @@ pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
         // (s + 1, lo0) is outside the band.
         let (dg, left) = (d2[i], d1[i + 1]);
         let v = cell::<C, X>(a[i], y(s, i), time(s, i), &dg.0, &up, &left.0);
-        keep::<CHECK>(&mut mins[0], &v);
+        keep(check, &mut mins[0], &v);
         d2[i] = A(before);
         d1[i + 1] = A::INF;
         (before, up) = (v, left.0);
@@ -161,9 +169,9 @@ pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
         (before, up) = if C == 1 {
             // (s, i) takes entry 2i + r - s, (s + 1, i) the one before.
             let terms = times[2 * i + r - s - 1..].chunks_exact(2);
-            sweep.run::<C, CHECK>(terms.map(|t| (t[1], t[0])), before, up, &mut mins)
+            sweep.run::<C>(check, terms.map(|t| (t[1], t[0])), before, up, &mut mins)
         } else {
-            sweep.run::<C, CHECK>(std::iter::repeat((0.0, 0.0)), before, up, &mut mins)
+            sweep.run::<C>(check, std::iter::repeat((0.0, 0.0)), before, up, &mut mins)
         };
     }
     d2[hi0 + 1] = A(before);
@@ -171,7 +179,7 @@ pub(super) fn pair<const C: u8, const CHECK: bool, X: Query>(
         // (s, hi0 + 1) is outside the band.
         let i = hi0 + 1;
         let v = cell::<C, X>(a[i], y(s + 1, i), time(s + 1, i), &up, &before, &INF);
-        keep::<CHECK>(&mut mins[1], &v);
+        keep(check, &mut mins[1], &v);
         d1[i + 1] = A(v);
     }
     d2[lo0] = A::INF;
