@@ -77,8 +77,7 @@ impl Group {
             &self.a,
             &self.rev,
             times,
-            s,
-            r,
+            (s, r),
             &mut self.d2,
             &mut self.d1,
         );

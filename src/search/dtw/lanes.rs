@@ -140,7 +140,7 @@ fn wide_in<const C: u8>(
     }
     // The 2(m - 1) anti-diagonals after the first, two per sweep: s and s + 1.
     for s in (1..2 * (m - 1)).step_by(2) {
-        let mins = pair::<C, f64>(checking, a, rev, times, s, r, d2, d1);
+        let mins = pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1);
         if checking {
             for (t, mut row_min) in [s, s + 1].into_iter().zip(mins) {
                 let tail = tail(band_span(t, m, r).1 + 1);

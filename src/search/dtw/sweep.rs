@@ -130,8 +130,7 @@ pub(super) fn pair<const C: u8, X: Query>(
     a: &[X],
     rev: &[A],
     times: &[f64],
-    s: usize,
-    r: usize,
+    (s, r): (usize, usize),
     d2: &mut [A],
     d1: &mut [A],
 ) -> [V; 2] {
