@@ -166,7 +166,10 @@ pub(super) fn pair<const C: u8, X: Query>(
             d1: &mut d1[i + 1..=hi0 + 1],
         };
         (before, up) = if C == 1 {
-            // (s, i) takes entry 2i + r - s, (s + 1, i) the one before.
+            // (s, i) takes entry 2i + r - s, (s + 1, i) the one before; the last, 2 hi0 + r - s,
+            // is at most 2r since hi0 <= (s + r) / 2, so the pairs never run out before the
+            // cells (a zip would stop early, silently).
+            debug_assert!(2 * hi0 + r - s < times.len());
             let terms = times[2 * i + r - s - 1..].chunks_exact(2);
             sweep.run::<C>(check, terms.map(|t| (t[1], t[0])), before, up, &mut mins)
         } else {
