@@ -588,6 +588,8 @@ mod aligned;
 mod groups;
 mod lockstep;
 mod sweep;
+#[cfg(target_arch = "x86_64")]
+mod sweep_avx2;
 pub use lockstep::cdtw_sum;
 
 mod lanes;

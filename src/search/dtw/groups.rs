@@ -8,7 +8,7 @@
 //! (c + min(min(diag, up), left)), so a finished lane equals [`super::cdtw`] bit for bit.
 
 use super::aligned::Lanes as A;
-use super::sweep::{INF, V, pair};
+use super::sweep::{Avx2, INF, V, pair};
 use super::{Pair, band_span, fmin, local};
 
 /// Curves per group: one AVX-512 vector of f64.
@@ -63,24 +63,21 @@ impl Group {
     /// Anti-diagonals `s` and s + 1 (s odd) of a slice ending at `end` (inlined into the
     /// caller's target features); returns the weighted sum of the lanes' partial bounds at
     /// `end` (each the smaller of its last two anti-diagonals' tailed minima) when `checking`
-    /// and s + 1 = `end`, 0 otherwise. `times` is [`super::sweep::time_table`]'s.
+    /// and s + 1 = `end`, 0 otherwise. `times` is [`super::sweep::time_table`]'s; with
+    /// `avx2` the cells go through the AVX2 kernel.
     #[inline(always)]
     pub(super) fn pair_step<const C: u8>(
         &mut self,
         (m, r): (usize, usize),
         times: &[f64],
         (s, end): (usize, usize),
-        checking: bool,
+        (checking, avx2): (bool, Option<Avx2>),
     ) -> f64 {
-        pair::<C, A>(
-            false,
-            &self.a,
-            &self.rev,
-            times,
-            (s, r),
-            &mut self.d2,
-            &mut self.d1,
-        );
+        let (a, rev, d2, d1) = (&self.a, &self.rev, &mut self.d2, &mut self.d1);
+        match avx2 {
+            Some(avx2) => avx2.pair::<C, A>(false, a, rev, times, (s, r), d2, d1),
+            None => pair::<C, A>(false, a, rev, times, (s, r), d2, d1),
+        };
         if !(checking && s + 1 == end) {
             return 0.0;
         }

@@ -17,9 +17,10 @@
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
 use super::aligned::Lanes as A;
-use super::sweep::{INF, pair, time_table};
+use super::sweep::{INF, avx2_unless, pair, time_table};
 use super::{band_span, local};
 use crate::search::params::CostMode;
+use multiversion::target::target_cfg_f;
 
 /// Lanes of the wide kernel: one AVX-512 vector of f64.
 pub const WIDE: usize = 8;
@@ -128,6 +129,7 @@ fn wide_in<const C: u8>(
 ) -> V {
     let m = a.len();
     let checking = abandon_above.iter().any(|t| t.is_finite());
+    let avx2 = avx2_unless(target_cfg_f!(target_feature = "avx512f"));
     let mut alive = [true; WIDE];
     let tail = |i: usize| tails.get(i).copied().unwrap_or([0.0; WIDE]);
     d1[1] = A(std::array::from_fn(|l| {
@@ -140,7 +142,10 @@ fn wide_in<const C: u8>(
     }
     // The 2(m - 1) anti-diagonals after the first, two per sweep: s and s + 1.
     for s in (1..2 * (m - 1)).step_by(2) {
-        let mins = pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1);
+        let mins = match avx2 {
+            Some(avx2) => avx2.pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1),
+            None => pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1),
+        };
         if checking {
             for (t, mut row_min) in [s, s + 1].into_iter().zip(mins) {
                 let tail = tail(band_span(t, m, r).1 + 1);

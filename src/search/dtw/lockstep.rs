@@ -7,9 +7,10 @@
 //! to 1.76 ms, abs 2.66 to 1.92 ms.)
 
 use super::groups::{GROUP, Group};
-use super::sweep::time_table;
+use super::sweep::{avx2_unless, time_table};
 use super::{BandTerms, PAD, Pair, band_span, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
+use multiversion::target::target_cfg_f;
 
 /// The weighted sum of independent cDTWs over several curve pairs, all advanced anti-diagonal
 /// by anti-diagonal in lockstep, abandoning (None) once the sum of the curves' partial lower
@@ -114,11 +115,10 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
     // Partial bounds and the final sum round differently: never abandon on rounding alone.
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
     let r = r.min(m - 1);
+    let avx2 = avx2_unless(target_cfg_f!(target_feature = "avx512f"));
     let terms = BandTerms::new::<C>(r);
     let mut times = Vec::new();
-    if C == 1 {
-        time_table(r, &mut times);
-    }
+    time_table(if C == 1 { r } else { 0 }, &mut times);
     // The first curves eight at a time in the lanes of a vector, the rest one by one.
     let grouped = pairs.len() / GROUP * GROUP;
     let (in_groups, alone) = pairs.split_at(grouped);
@@ -159,7 +159,7 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
                     total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
                 }
                 for group in groups.iter_mut() {
-                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), checking);
+                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), (checking, avx2));
                 }
                 for lane in lanes.iter_mut() {
                     total_bound += advance::<C>(lane, &terms, (m, r), s + 1, end, checking);
@@ -168,7 +168,7 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
         } else {
             for group in groups.iter_mut() {
                 for s in (start..end).step_by(2) {
-                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), checking);
+                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), (checking, avx2));
                 }
             }
             for lane in lanes.iter_mut() {

@@ -8,6 +8,44 @@
 use super::aligned::Lanes as A;
 use super::{band_span, fmin, local};
 
+#[cfg(target_arch = "x86_64")]
+pub(super) use super::sweep_avx2::Avx2;
+
+/// Stands for the AVX2 kernel's token where there is none: never made.
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Avx2 {}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl Avx2 {
+    /// Never found.
+    pub(super) fn detect() -> Option<Self> {
+        None
+    }
+
+    /// Never called: no value exists.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn pair<const C: u8, X: Query>(
+        self,
+        _: bool,
+        _: &[X],
+        _: &[A],
+        _: &[f64],
+        _: (usize, usize),
+        _: &mut [A],
+        _: &mut [A],
+    ) -> [V; 2] {
+        match self {}
+    }
+}
+
+/// The AVX2 kernel's token when the caller's target has no 512-bit vectors (with them, the
+/// eight-lane code compiles to one vector a cell), and the processor has AVX2.
+#[inline(always)]
+pub(super) fn avx2_unless(avx512: bool) -> Option<Avx2> {
+    if avx512 { None } else { Avx2::detect() }
+}
+
 /// One vector of the eight lanes.
 pub(super) type V = [f64; 8];
 

@@ -1,0 +1,335 @@
+//! [`super::sweep::pair`] written with AVX2 intrinsics, for targets without AVX-512: the eight
+//! lanes as two 256-bit vectors. From the scalar lane code LLVM's SLP vectoriser built the
+//! eight lanes out of shifted and shuffled pieces on such a target (perf annotate on a Zen 3:
+//! about a third of the loop's instructions were shuffles, and the minima spilled to the
+//! stack); asked for four lanes at a time it built 128-bit pieces. Here every vector is named,
+//! so the loop is what it says. (Two sweeps of four lanes each, to leave registers for the
+//! minima, were slower at 1024 than one sweep of eight with a few spills.)
+//!
+//! Bit for bit the scalar cell: `_mm256_min_pd(a, b)` is `a < b ? a : b`, which is
+//! [`super::fmin`]; the absolute value clears the sign bit as `f64::abs` does; the squared
+//! cost multiplies and then adds, as the scalar code does (no fused multiply-add). Loads and
+//! stores go through `bytemuck::cast` of `[f64; 4]` (no `unsafe` here).
+
+use core::arch::x86_64::{
+    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd,
+    _mm256_sub_pd,
+};
+
+use super::aligned::Lanes as A;
+use super::band_span;
+use super::sweep::{Query, V};
+
+/// The eight lanes as two 256-bit vectors.
+type W = [__m256d; 2];
+
+/// A stored vector.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+fn load(v: &A, k: Consts) -> W {
+    let mut w = [k.inf; 2];
+    for (n, w) in w.iter_mut().enumerate() {
+        let at = 4 * n;
+        let q: [f64; 4] = [v.0[at], v.0[at + 1], v.0[at + 2], v.0[at + 3]];
+        *w = bytemuck::cast(q);
+    }
+    w
+}
+
+/// Stores a vector.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+fn store(to: &mut A, w: W) {
+    for (n, w) in w.into_iter().enumerate() {
+        let at = 4 * n;
+        let q: [f64; 4] = bytemuck::cast(w);
+        to.0[at..at + 4].copy_from_slice(&q);
+    }
+}
+
+/// The first curve's values.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+fn query<X: Query>(x: X, k: Consts) -> W {
+    let mut w = [k.inf; 2];
+    for (n, w) in w.iter_mut().enumerate() {
+        let at = 4 * n;
+        let q: [f64; 4] = [x.lane(at), x.lane(at + 1), x.lane(at + 2), x.lane(at + 3)];
+        *w = bytemuck::cast(q);
+    }
+    w
+}
+
+/// Lane-wise minimum.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+fn min(mut a: W, b: W) -> W {
+    for (a, b) in a.iter_mut().zip(b) {
+        *a = _mm256_min_pd(*a, b);
+    }
+    a
+}
+
+/// The constants of a sweep: every lane infinite, and the mask that clears the sign bit.
+#[derive(Clone, Copy)]
+struct Consts {
+    inf: __m256d,
+    abs: __m256d,
+}
+
+/// c + min(min(diag, up), left), the scalar cell's expression (see the module's note), with
+/// `x` the first curve's values and `y` the second's.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+fn cell<const C: u8>(k: Consts, (x, y): (W, W), time: f64, dg: W, up: W, left: W) -> W {
+    let mut v = [k.inf; 2];
+    for n in 0..2 {
+        let d = _mm256_sub_pd(x[n], y[n]);
+        let local = match C {
+            2 => _mm256_mul_pd(d, d),
+            1 => _mm256_add_pd(_mm256_and_pd(d, k.abs), _mm256_set1_pd(time)),
+            _ => _mm256_and_pd(d, k.abs),
+        };
+        v[n] = _mm256_add_pd(local, _mm256_min_pd(_mm256_min_pd(dg[n], up[n]), left[n]));
+    }
+    v
+}
+
+/// Proof that the running processor has AVX2 and AVX: made only by [`Avx2::detect`].
+#[derive(Clone, Copy, Debug)]
+pub(in crate::search::dtw) struct Avx2(());
+
+impl Avx2 {
+    /// The token, if the processor has both features.
+    pub(in crate::search::dtw) fn detect() -> Option<Self> {
+        (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("avx")).then_some(Self(()))
+    }
+
+    /// [`super::sweep::pair`] with AVX2: the same cells, bit for bit, each as two 256-bit
+    /// vectors.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(in crate::search::dtw) fn pair<const C: u8, X: Query>(
+        self,
+        check: bool,
+        a: &[X],
+        rev: &[A],
+        times: &[f64],
+        sr: (usize, usize),
+        d2: &mut [A],
+        d1: &mut [A],
+    ) -> [V; 2] {
+        // SAFETY: `pair` only needs the processor to have AVX2 and AVX, and `self` exists
+        // only if `detect` found both. (A `#[target_feature]` function is safe to call only
+        // from one with the same features, which no caller here is: multiversion's clones run
+        // their body in a nested function without them.)
+        #[allow(unsafe_code)]
+        unsafe {
+            sweeps::<C, X>(check, a, rev, times, sr, d2, d1)
+        }
+    }
+}
+
+/// [`Avx2::pair`]'s body: the same steps as [`super::sweep::pair`]'s, in vectors.
+#[inline]
+#[target_feature(enable = "avx2,avx")]
+#[allow(clippy::too_many_arguments)]
+fn sweeps<const C: u8, X: Query>(
+    check: bool,
+    a: &[X],
+    rev: &[A],
+    times: &[f64],
+    (s, r): (usize, usize),
+    d2: &mut [A],
+    d1: &mut [A],
+) -> [V; 2] {
+    let k = Consts {
+        inf: _mm256_set1_pd(f64::INFINITY),
+        abs: _mm256_set1_pd(f64::from_bits(!(1u64 << 63))),
+    };
+    let m = a.len();
+    let inf = [k.inf; 2];
+    let (lo0, hi0) = band_span(s, m, r);
+    let (lo1, hi1) = band_span(s + 1, m, r);
+    let time = |t: usize, i: usize| if C == 1 { times[2 * i + r - t] } else { 0.0 };
+    // Lane values of the second curve at j = t - i.
+    let y = |t: usize, i: usize| &rev[m - 1 - (t - i)];
+    let (mut min0, mut min1) = (inf, inf);
+    // D(s, i - 1) and D(s - 1, i - 1) for the next i.
+    let mut before = inf;
+    let mut up = load(&d1[lo0], k);
+    let mut i = lo0;
+    if lo1 > lo0 {
+        // (s + 1, lo0) is outside the band.
+        let (dg, left) = (load(&d2[i], k), load(&d1[i + 1], k));
+        let xy = (query::<X>(a[i], k), load(y(s, i), k));
+        let v = cell::<C>(k, xy, time(s, i), dg, up, left);
+        if check {
+            min0 = min(min0, v);
+        }
+        store(&mut d2[i], before);
+        store(&mut d1[i + 1], inf);
+        (before, up) = (v, left);
+        i += 1;
+    }
+    if i <= hi0 {
+        // Both cells of every i in i..=hi0 are in the band, as in [`super::sweep::pair`].
+        let cells = a[i..=hi0]
+            .iter()
+            .zip(&rev[m + i - 1 - s..=m + hi0 - 1 - s])
+            .zip(&rev[m + i - 2 - s..=m + hi0 - 2 - s])
+            .zip(&mut d2[i..=hi0])
+            .zip(&mut d1[i + 1..=hi0 + 1]);
+        // (s, i) takes time entry 2i + r - s, (s + 1, i) the one before (read when C = 1).
+        let mut t = 2 * i + r - s;
+        for ((((&x, y0), y1), o2), o1) in cells {
+            let (t0, t1) = if C == 1 {
+                (times[t], times[t - 1])
+            } else {
+                (0.0, 0.0)
+            };
+            t += 2;
+            let xv = query::<X>(x, k);
+            let (dg, left) = (load(o2, k), load(o1, k));
+            let v0 = cell::<C>(k, (xv, load(y0, k)), t0, dg, up, left);
+            store(o2, before);
+            let v1 = cell::<C>(k, (xv, load(y1, k)), t1, up, before, v0);
+            store(o1, v1);
+            if check {
+                min0 = min(min0, v0);
+                min1 = min(min1, v1);
+            }
+            (before, up) = (v0, left);
+        }
+    }
+    store(&mut d2[hi0 + 1], before);
+    if hi1 > hi0 {
+        // (s, hi0 + 1) is outside the band.
+        let i = hi0 + 1;
+        let xy = (query::<X>(a[i], k), load(y(s + 1, i), k));
+        let v = cell::<C>(k, xy, time(s + 1, i), up, before, inf);
+        if check {
+            min1 = min(min1, v);
+        }
+        store(&mut d1[i + 1], v);
+    }
+    store(&mut d2[lo0], inf);
+    store(&mut d2[hi0 + 2], inf);
+    store(&mut d1[lo1], inf);
+    store(&mut d1[hi1 + 2], inf);
+    [bytemuck::cast(min0), bytemuck::cast(min1)]
+}
+
+#[cfg(test)]
+mod tests {
+    //! The AVX2 sweep against the eight-lane code it replaces, on any processor with AVX2
+    //! (also where the kernels would pick the AVX-512 clone, so that path is tested there too).
+
+    use super::super::aligned::Lanes as A;
+    use super::super::sweep::{self, Avx2, time_table};
+    use crate::rng::SplitMix64;
+
+    /// A value in [-2, 2), or now and then infinity (cells outside the band).
+    fn value(rng: &mut SplitMix64, inf: bool) -> f64 {
+        if inf && rng.below(7) == 0 {
+            return f64::INFINITY;
+        }
+        (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+    }
+
+    fn lanes(rng: &mut SplitMix64, inf: bool) -> A {
+        A(std::array::from_fn(|_| value(rng, inf)))
+    }
+
+    /// Every anti-diagonal pair of random buffers through both sweeps: the stored cells and the
+    /// minima equal bit for bit, for one query value per lane and one for all, each cost, with
+    /// and without minima.
+    fn same<const C: u8>(avx2: Avx2, rng: &mut SplitMix64) {
+        for m in [2usize, 3, 5, 16, 41] {
+            for r in [1usize, 2, 7, m.saturating_sub(1).max(1)] {
+                let r = r.min(m - 1);
+                let mut times = Vec::new();
+                time_table(r, &mut times);
+                let per_lane: Vec<A> = (0..m).map(|_| lanes(rng, false)).collect();
+                let broadcast: Vec<f64> = (0..m).map(|_| value(rng, false)).collect();
+                let rev: Vec<A> = (0..m).map(|_| lanes(rng, false)).collect();
+                for s in (1..2 * (m - 1)).step_by(2) {
+                    for check in [false, true] {
+                        let d2: Vec<A> = (0..m + 2).map(|_| lanes(rng, true)).collect();
+                        let d1: Vec<A> = (0..m + 2).map(|_| lanes(rng, true)).collect();
+                        let (mut e2, mut e1) = (d2.clone(), d1.clone());
+                        let (mut g2, mut g1) = (d2.clone(), d1.clone());
+                        let want = sweep::pair::<C, A>(
+                            check,
+                            &per_lane,
+                            &rev,
+                            &times,
+                            (s, r),
+                            &mut e2,
+                            &mut e1,
+                        );
+                        let got = avx2.pair::<C, A>(
+                            check,
+                            &per_lane,
+                            &rev,
+                            &times,
+                            (s, r),
+                            &mut g2,
+                            &mut g1,
+                        );
+                        let bits = |v: &[A]| -> Vec<u64> {
+                            v.iter().flat_map(|a| a.0.map(f64::to_bits)).collect()
+                        };
+                        let mins = |v: [[f64; 8]; 2]| v.map(|w| w.map(f64::to_bits));
+                        assert_eq!(mins(want), mins(got), "per lane, C {C} m {m} r {r} s {s}");
+                        assert_eq!(bits(&e2), bits(&g2), "per lane d2, C {C} m {m} r {r} s {s}");
+                        assert_eq!(bits(&e1), bits(&g1), "per lane d1, C {C} m {m} r {r} s {s}");
+                        let (mut e2, mut e1) = (d2.clone(), d1.clone());
+                        let (mut g2, mut g1) = (d2, d1);
+                        let want = sweep::pair::<C, f64>(
+                            check,
+                            &broadcast,
+                            &rev,
+                            &times,
+                            (s, r),
+                            &mut e2,
+                            &mut e1,
+                        );
+                        let got = avx2.pair::<C, f64>(
+                            check,
+                            &broadcast,
+                            &rev,
+                            &times,
+                            (s, r),
+                            &mut g2,
+                            &mut g1,
+                        );
+                        assert_eq!(mins(want), mins(got), "broadcast, C {C} m {m} r {r} s {s}");
+                        assert_eq!(
+                            bits(&e2),
+                            bits(&g2),
+                            "broadcast d2, C {C} m {m} r {r} s {s}"
+                        );
+                        assert_eq!(
+                            bits(&e1),
+                            bits(&g1),
+                            "broadcast d1, C {C} m {m} r {r} s {s}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn avx2_sweep_equals_the_lane_code() {
+        let Some(avx2) = Avx2::detect() else {
+            eprintln!("skipped: this processor has no AVX2");
+            return;
+        };
+        let mut rng = SplitMix64::new(0x5eed_a5c2);
+        same::<0>(avx2, &mut rng);
+        same::<1>(avx2, &mut rng);
+        same::<2>(avx2, &mut rng);
+    }
+}
