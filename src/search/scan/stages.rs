@@ -82,15 +82,20 @@ impl Stages {
                     }
                     None => OrderBound::TableKim,
                 };
-                let mut visit = vec![match table {
-                    Some(pass) => VisitBound::OnQuerySteps(query_steps(query, pass)),
-                    None => VisitBound::OnQuery,
-                }];
-                // With a time cost the time-aware bound comes before LB_Keogh on the candidate:
-                // it settles most of the candidates LB_Keogh on the query leaves, and costs no
-                // read of the candidate's envelopes (see docs/results.md §5).
+                // With a time cost the time-aware bound, alone before LB_Keogh on the candidate:
+                // it settles most of the candidates the first pass leaves and costs no read of
+                // the candidate's envelopes (docs/results.md §5); it is never below LB_Keogh on
+                // the query, so that bound first pruned no candidate it would not (the same
+                // counts on the clip and §9 sets, docs/results.md §4, sixth sitting) and only
+                // cost its time.
+                let mut visit = Vec::new();
                 if options.cost.time_weight() > 0.0 && !options.dependent {
                     visit.push(VisitBound::TimeAware);
+                } else {
+                    visit.push(match table {
+                        Some(pass) => VisitBound::OnQuerySteps(query_steps(query, pass)),
+                        None => VisitBound::OnQuery,
+                    });
                 }
                 visit.push(VisitBound::OnCandidate);
                 Self {
@@ -220,10 +225,7 @@ mod tests {
         let stages = Stages::new(&index, &query, &options);
         assert!(matches!(stages.order, OrderBound::TableSegments(..)));
         assert_eq!(stages.early, EarlyThreshold::Pilots);
-        assert_eq!(
-            visits(&stages),
-            ["on query (steps)", "time-aware", "on candidate"]
-        );
+        assert_eq!(visits(&stages), ["time-aware", "on candidate"]);
         options.cost = CostMode::Abs;
         let stages = Stages::new(&index, &query, &options);
         assert_eq!(visits(&stages), ["on query (steps)", "on candidate"]);
@@ -238,9 +240,13 @@ mod tests {
     #[test]
     fn values_outside_the_tables_steps_fall_back_to_lb_kim_and_f64_lb_keogh() {
         let (index, query) = index(f64::INFINITY);
-        let stages = Stages::new(&index, &query, &ScanOptions::default());
+        let mut options = ScanOptions::default();
+        let stages = Stages::new(&index, &query, &options);
         assert!(matches!(stages.order, OrderBound::TableKim));
-        assert_eq!(visits(&stages), ["on query", "time-aware", "on candidate"]);
+        assert_eq!(visits(&stages), ["time-aware", "on candidate"]);
+        options.cost = CostMode::Abs;
+        let stages = Stages::new(&index, &query, &options);
+        assert_eq!(visits(&stages), ["on query", "on candidate"]);
     }
 
     #[test]
