@@ -7,7 +7,8 @@
 //! 200 ms a query at the paper cost, 293 to 150 at abs, against one anti-diagonal a sweep).
 //! The paper cost's time term is read from a table (one broadcast load, not an
 //! integer-to-float conversion).
-//! Run-time dispatch (AVX-512, AVX2, SSE4.2, scalar) by `multiversion`; no `unsafe`.
+//! Run-time dispatch (AVX-512, AVX2, SSE4.2, scalar) by `multiversion`; without AVX-512 the
+//! sweep is [`super::sweep_avx2`]'s, chosen when the processor has AVX2.
 //!
 //! Every lane computes each cell with the expression of [`super::cdtw`]'s anti-diagonal
 //! kernel (c + min(min(diag, up), left), the local cost alike), so a finished lane equals

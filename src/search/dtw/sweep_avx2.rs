@@ -9,7 +9,8 @@
 //! Bit for bit the scalar cell: `_mm256_min_pd(a, b)` is `a < b ? a : b`, which is
 //! [`super::fmin`]; the absolute value clears the sign bit as `f64::abs` does; the squared
 //! cost multiplies and then adds, as the scalar code does (no fused multiply-add). Loads and
-//! stores go through `bytemuck::cast` of `[f64; 4]` (no `unsafe` here).
+//! stores go through `bytemuck::cast` of `[f64; 4]`; the one `unsafe` is the call into the
+//! `#[target_feature]` sweep, behind [`Avx2`]'s run-time detection.
 
 use core::arch::x86_64::{
     __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd,
