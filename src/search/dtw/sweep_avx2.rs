@@ -9,7 +9,7 @@
 //! Bit for bit the scalar cell: `_mm256_min_pd(a, b)` is `a < b ? a : b`, which is
 //! [`super::fmin`]; the absolute value clears the sign bit as `f64::abs` does; the squared
 //! cost multiplies and then adds, as the scalar code does (no fused multiply-add). Loads and
-//! stores go through `bytemuck::cast` of `[f64; 4]`; the one `unsafe` is the call into the
+//! stores go through `bytemuck::cast` between `[f64; 8]` and two vectors; the one `unsafe` is the call into the
 //! `#[target_feature]` sweep, behind [`Avx2`]'s run-time detection.
 
 use core::arch::x86_64::{
@@ -27,38 +27,22 @@ type W = [__m256d; 2];
 /// A stored vector.
 #[inline]
 #[target_feature(enable = "avx2,avx")]
-fn load(v: &A, k: Consts) -> W {
-    let mut w = [k.inf; 2];
-    for (n, w) in w.iter_mut().enumerate() {
-        let at = 4 * n;
-        let q: [f64; 4] = [v.0[at], v.0[at + 1], v.0[at + 2], v.0[at + 3]];
-        *w = bytemuck::cast(q);
-    }
-    w
+fn load(v: &A) -> W {
+    bytemuck::cast(v.0)
 }
 
 /// Stores a vector.
 #[inline]
 #[target_feature(enable = "avx2,avx")]
 fn store(to: &mut A, w: W) {
-    for (n, w) in w.into_iter().enumerate() {
-        let at = 4 * n;
-        let q: [f64; 4] = bytemuck::cast(w);
-        to.0[at..at + 4].copy_from_slice(&q);
-    }
+    to.0 = bytemuck::cast(w);
 }
 
 /// The first curve's values.
 #[inline]
 #[target_feature(enable = "avx2,avx")]
-fn query<X: Query>(x: X, k: Consts) -> W {
-    let mut w = [k.inf; 2];
-    for (n, w) in w.iter_mut().enumerate() {
-        let at = 4 * n;
-        let q: [f64; 4] = [x.lane(at), x.lane(at + 1), x.lane(at + 2), x.lane(at + 3)];
-        *w = bytemuck::cast(q);
-    }
-    w
+fn query<X: Query>(x: X) -> W {
+    bytemuck::cast::<V, W>(std::array::from_fn(|l| x.lane(l)))
 }
 
 /// Lane-wise minimum.
@@ -158,12 +142,12 @@ fn sweeps<const C: u8, X: Query>(
     let (mut min0, mut min1) = (inf, inf);
     // D(s, i - 1) and D(s - 1, i - 1) for the next i.
     let mut before = inf;
-    let mut up = load(&d1[lo0], k);
+    let mut up = load(&d1[lo0]);
     let mut i = lo0;
     if lo1 > lo0 {
         // (s + 1, lo0) is outside the band.
-        let (dg, left) = (load(&d2[i], k), load(&d1[i + 1], k));
-        let xy = (query::<X>(a[i], k), load(y(s, i), k));
+        let (dg, left) = (load(&d2[i]), load(&d1[i + 1]));
+        let xy = (query::<X>(a[i]), load(y(s, i)));
         let v = cell::<C>(k, xy, time(s, i), dg, up, left);
         if check {
             min0 = min(min0, v);
@@ -190,11 +174,11 @@ fn sweeps<const C: u8, X: Query>(
                 (0.0, 0.0)
             };
             t += 2;
-            let xv = query::<X>(x, k);
-            let (dg, left) = (load(o2, k), load(o1, k));
-            let v0 = cell::<C>(k, (xv, load(y0, k)), t0, dg, up, left);
+            let xv = query::<X>(x);
+            let (dg, left) = (load(o2), load(o1));
+            let v0 = cell::<C>(k, (xv, load(y0)), t0, dg, up, left);
             store(o2, before);
-            let v1 = cell::<C>(k, (xv, load(y1, k)), t1, up, before, v0);
+            let v1 = cell::<C>(k, (xv, load(y1)), t1, up, before, v0);
             store(o1, v1);
             if check {
                 min0 = min(min0, v0);
@@ -207,7 +191,7 @@ fn sweeps<const C: u8, X: Query>(
     if hi1 > hi0 {
         // (s, hi0 + 1) is outside the band.
         let i = hi0 + 1;
-        let xy = (query::<X>(a[i], k), load(y(s + 1, i), k));
+        let xy = (query::<X>(a[i]), load(y(s + 1, i)));
         let v = cell::<C>(k, xy, time(s + 1, i), up, before, inf);
         if check {
             min1 = min(min1, v);
