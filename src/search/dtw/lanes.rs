@@ -17,7 +17,7 @@
 //! since every path crosses one of any two consecutive anti-diagonals and costs are never
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
-use super::aligned::Lanes as A;
+use super::aligned::{Lanes as A, Record};
 use super::sweep::{INF, avx2_unless, pair, time_table};
 use super::{band_span, local};
 use crate::search::params::CostMode;
@@ -105,9 +105,8 @@ fn wide<const C: u8>(
         }
         let tails = if tails.len() > m { tails } else { &[] };
         let r = r.min(m - 1);
-        if C == 1 {
-            time_table(r, times);
-        }
+        // Every cost: the AVX2 sweep reads the table's pairs (using them when C = 1).
+        time_table(r, times);
         wide_in::<C>(&a[..m], rev, times, r, abandon_above, tails, [d2, d1])
     })
 }
@@ -144,9 +143,10 @@ fn wide_in<const C: u8>(
     // The 2(m - 1) anti-diagonals after the first, two per sweep: s and s + 1.
     for s in (1..2 * (m - 1)).step_by(2) {
         let mins = match avx2 {
-            Some(avx2) => avx2.pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1),
-            None => pair::<C, f64>(checking, a, rev, times, (s, r), d2, d1),
-        };
+            Some(avx2) => avx2.pair::<C, A, f64, 2>(checking, a, rev, times, (s, r), d2, d1),
+            None => pair::<C, A, f64>(checking, a, rev, times, (s, r), d2, d1),
+        }
+        .map(|v| v.0);
         if checking {
             for (t, mut row_min) in [s, s + 1].into_iter().zip(mins) {
                 let tail = tail(band_span(t, m, r).1 + 1);

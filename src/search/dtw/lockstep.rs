@@ -1,13 +1,15 @@
 //! The weighted sum of independent cDTWs advanced in lockstep with early abandoning on the
-//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW. The first curves go eight at a
-//! time in the lanes of a vector ([`super::groups`]), the rest one by one. (Groups were kept
+//! sum (SPEC §3, §8): the exact scans' single-candidate cDTW. The first curves go in groups,
+//! in the lanes of a record ([`super::groups`]: eight, or twelve with the AVX2 kernel, so the
+//! ten bone-angle curves take one sweep), the rest one by one. (Groups were kept
 //! to radii whose three rolling anti-diagonals stayed in the first-level cache, which at
 //! length 1024 left all ten curves alone; with two anti-diagonals a sweep in two buffers the
 //! groups won there too: clip set 1024, knn 30 queries on one thread on the EPYC, paper 2.50
 //! to 1.76 ms, abs 2.66 to 1.92 ms.)
 
-use super::groups::{GROUP, Group};
-use super::sweep::{avx2_unless, time_table};
+use super::aligned::{Lanes, Lanes12, Record};
+use super::groups::Group;
+use super::sweep::{Avx2, avx2_unless, time_table};
 use super::{BandTerms, PAD, Pair, band_span, cdtw, diagonal_cells, fmin, local, tailed_min};
 use crate::search::params::CostMode;
 use multiversion::target::target_cfg_f;
@@ -96,34 +98,101 @@ fn curve_by_curve<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64)
 
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
 fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<f64> {
+    let Some(shape) = shape(pairs, r, abandon_above) else {
+        return curve_by_curve::<C>(pairs, r, abandon_above);
+    };
+    // With AVX2 (and no AVX-512) groups of twelve in three vectors, else of eight.
+    match avx2_unless(target_cfg_f!(target_feature = "avx512f")) {
+        Some(avx2) => in_lockstep::<C, Lanes12, 3>(pairs, shape, abandon_above, Some(avx2)),
+        None => in_lockstep::<C, Lanes, 2>(pairs, shape, abandon_above, None),
+    }
+}
+
+/// The length and radius [`in_lockstep`] takes `pairs` at (the shortest curve's length and
+/// the radius below it), or None for the shapes it does not take: no length, no radius, or
+/// (with a threshold) tails shorter than m + 1. Without a threshold nothing abandons, and no
+/// tails are needed.
+#[inline(always)]
+fn shape(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<(usize, usize)> {
     let m = pairs
         .iter()
         .map(|(a, b, _, _)| a.len().min(b.len()))
         .min()
         .unwrap_or(0);
-    // Without a threshold nothing abandons, and no tails are needed.
-    let checking = abandon_above.is_finite();
-    if m == 0
-        || r == 0
-        || checking
-            && pairs
-                .iter()
-                .any(|(_, _, _, t)| t.rows.len() <= m || t.cols.len() <= m)
-    {
-        return curve_by_curve::<C>(pairs, r, abandon_above);
+    let short = |(_, _, _, t): &Pair<'_>| t.rows.len() <= m || t.cols.len() <= m;
+    if m == 0 || r == 0 || abandon_above.is_finite() && pairs.iter().any(short) {
+        return None;
     }
+    Some((m, r.min(m - 1)))
+}
+
+/// [`cdtw_sum`] through each of [`in_lockstep`]'s record types and sweeps, for the tests: groups
+/// of eight and of twelve, with the lane code and (where the processor has it) the AVX2
+/// kernel, whatever path this processor's dispatch would take.
+#[cfg(test)]
+pub(super) fn cdtw_sum_every_path(
+    pairs: &[Pair<'_>],
+    r: usize,
+    cost: CostMode,
+    abandon_above: f64,
+) -> Vec<Option<f64>> {
+    fn run<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Vec<Option<f64>> {
+        let Some(shape) = shape(pairs, r, abandon_above) else {
+            return vec![curve_by_curve::<C>(pairs, r, abandon_above)];
+        };
+        let mut out = vec![
+            in_lockstep::<C, Lanes, 2>(pairs, shape, abandon_above, None),
+            in_lockstep::<C, Lanes12, 3>(pairs, shape, abandon_above, None),
+        ];
+        if let Some(avx2) = Avx2::detect() {
+            out.push(in_lockstep::<C, Lanes, 2>(
+                pairs,
+                shape,
+                abandon_above,
+                Some(avx2),
+            ));
+            out.push(in_lockstep::<C, Lanes12, 3>(
+                pairs,
+                shape,
+                abandon_above,
+                Some(avx2),
+            ));
+        }
+        out
+    }
+    match cost {
+        CostMode::Paper => run::<1>(pairs, r, abandon_above),
+        CostMode::Abs => run::<0>(pairs, r, abandon_above),
+        CostMode::Squared => run::<2>(pairs, r, abandon_above),
+    }
+}
+
+/// [`lockstep`]'s work on curves of length `m` (at least 2) with radius `r` (below m): the
+/// first curves in groups of `R::LANES` (with `avx2`, `N` vectors a record), the rest one by
+/// one.
+#[inline(always)]
+fn in_lockstep<const C: u8, R: Record, const N: usize>(
+    pairs: &[Pair<'_>],
+    (m, r): (usize, usize),
+    abandon_above: f64,
+    avx2: Option<Avx2>,
+) -> Option<f64> {
+    let checking = abandon_above.is_finite();
     // Partial bounds and the final sum round differently: never abandon on rounding alone.
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
-    let r = r.min(m - 1);
-    let avx2 = avx2_unless(target_cfg_f!(target_feature = "avx512f"));
     let terms = BandTerms::new::<C>(r);
     let mut times = Vec::new();
-    time_table(if C == 1 { r } else { 0 }, &mut times);
-    // The first curves eight at a time in the lanes of a vector, the rest one by one.
-    let grouped = pairs.len() / GROUP * GROUP;
+    time_table(r, &mut times);
+    // A group takes the first curves when it would fill at least two thirds of its lanes (ten
+    // curves of twelve); the rest go one by one.
+    let grouped = if pairs.len() % R::LANES * 3 >= 2 * R::LANES {
+        pairs.len()
+    } else {
+        pairs.len() / R::LANES * R::LANES
+    };
     let (in_groups, alone) = pairs.split_at(grouped);
-    let mut groups: Vec<Group> = in_groups
-        .chunks(GROUP)
+    let mut groups: Vec<Group<R>> = in_groups
+        .chunks(R::LANES)
         .map(|chunk| Group::new::<C>(chunk, m, checking))
         .collect();
     let mut lanes: Vec<Lane<'_>> = alone
@@ -151,6 +220,7 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
             last
         };
         let mut total_bound = 0.0;
+        let step = (checking, avx2);
         if interleave {
             for s in (start..end).step_by(2) {
                 // The groups' two anti-diagonals between two of a curve's: the curve's reads
@@ -159,7 +229,7 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
                     total_bound += advance::<C>(lane, &terms, (m, r), s, end, checking);
                 }
                 for group in groups.iter_mut() {
-                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), (checking, avx2));
+                    total_bound += group.pair_step::<C, N>((m, r), &times, (s, end), step);
                 }
                 for lane in lanes.iter_mut() {
                     total_bound += advance::<C>(lane, &terms, (m, r), s + 1, end, checking);
@@ -168,7 +238,7 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
         } else {
             for group in groups.iter_mut() {
                 for s in (start..end).step_by(2) {
-                    total_bound += group.pair_step::<C>((m, r), &times, (s, end), (checking, avx2));
+                    total_bound += group.pair_step::<C, N>((m, r), &times, (s, end), step);
                 }
             }
             for lane in lanes.iter_mut() {
@@ -185,8 +255,9 @@ fn lockstep<const C: u8>(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Op
     let mut total = 0.0;
     for group in &groups {
         let d = group.distances(m);
-        for (w, d) in group.weights.iter().zip(d) {
-            total += w * d;
+        // A lane without a pair has weight 0 and a finite distance: it adds 0.
+        for l in 0..R::LANES {
+            total += group.weights[l] * d[l];
         }
     }
     for lane in &lanes {

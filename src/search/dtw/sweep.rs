@@ -1,11 +1,11 @@
-//! Two anti-diagonals of cDTW (SPEC §3) in one sweep, for the kernels whose cell is one vector
-//! of eight lanes ([`super::cdtw_wide`]'s eight candidates, [`super::cdtw_sum`]'s groups of
-//! eight curves): in place in two buffers, the second anti-diagonal's cell takes its three
+//! Two anti-diagonals of cDTW (SPEC §3) in one sweep, for the kernels whose cell is one record
+//! of lanes ([`super::aligned`]: [`super::cdtw_wide`]'s eight candidates, [`super::cdtw_sum`]'s
+//! groups of eight or twelve curves): in place in two buffers, the second anti-diagonal's cell takes its three
 //! neighbours from registers, so a sweep loads two stored vectors per two cells where one
 //! anti-diagonal at a time loads three per cell. Every cell is c + min(min(diag, up), left),
 //! the expression of [`super::cdtw`], so a lane equals it bit for bit.
 
-use super::aligned::Lanes as A;
+use super::aligned::Record;
 use super::{band_span, fmin, local};
 
 #[cfg(target_arch = "x86_64")]
@@ -25,16 +25,16 @@ impl Avx2 {
 
     /// Never called: no value exists.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn pair<const C: u8, X: Query>(
+    pub(super) fn pair<const C: u8, R: Record, X: Query<R>, const N: usize>(
         self,
         _: bool,
         _: &[X],
-        _: &[A],
+        _: &[R],
         _: &[f64],
         _: (usize, usize),
-        _: &mut [A],
-        _: &mut [A],
-    ) -> [V; 2] {
+        _: &mut [R],
+        _: &mut [R],
+    ) -> [R; 2] {
         match self {}
     }
 }
@@ -52,24 +52,24 @@ pub(super) type V = [f64; 8];
 /// Every lane infinite.
 pub(super) const INF: V = [f64::INFINITY; 8];
 
-/// The first curve's value at a cell: the same in every lane (a candidate's eight curves
-/// against one query curve) or one per lane (eight curves of one candidate).
-pub(super) trait Query: Copy {
+/// The first curve's value at a cell of records `R`: the same in every lane (eight candidates'
+/// curves against one query curve) or one per lane (a group's curves of one candidate).
+pub(super) trait Query<R>: Copy {
     /// The value lane `l` takes.
     fn lane(&self, l: usize) -> f64;
 }
 
-impl Query for f64 {
+impl<R: Record> Query<R> for f64 {
     #[inline(always)]
     fn lane(&self, _: usize) -> f64 {
         *self
     }
 }
 
-impl Query for A {
+impl<R: Record> Query<R> for R {
     #[inline(always)]
     fn lane(&self, l: usize) -> f64 {
-        self.0[l]
+        self[l]
     }
 }
 
@@ -82,17 +82,24 @@ pub(super) fn time_table(r: usize, table: &mut Vec<f64>) {
 
 /// One cell of each lane: c + min(min(diag, up), left), as [`super::cdtw`] computes it.
 #[inline(always)]
-pub(super) fn cell<const C: u8, X: Query>(x: X, y: &A, time: f64, dg: &V, up: &V, left: &V) -> V {
-    std::array::from_fn(|lane| {
+pub(super) fn cell<const C: u8, R: Record, X: Query<R>>(
+    x: X,
+    y: &R,
+    time: f64,
+    dg: &R,
+    up: &R,
+    left: &R,
+) -> R {
+    R::from_fn(|lane| {
         local::<C>(x.lane(lane) - y[lane], time) + fmin(fmin(dg[lane], up[lane]), left[lane])
     })
 }
 
 /// Folds a lane's cells into its smallest when `check`.
 #[inline(always)]
-fn keep(check: bool, min: &mut V, v: &V) {
+fn keep<R: Record>(check: bool, min: &mut R, v: &R) {
     if check {
-        for lane in 0..8 {
+        for lane in 0..R::LANES {
             min[lane] = fmin(min[lane], v[lane]);
         }
     }
@@ -101,15 +108,15 @@ fn keep(check: bool, min: &mut V, v: &V) {
 /// The cells of [`pair`] whose i has both cells in the band: the first curve's values, the
 /// second's for (s, i) and for (s + 1, i) (the same stretch a value earlier), and the two
 /// anti-diagonals' buffers from index i (d2) and i + 1 (d1).
-struct Sweep<'a, X> {
+struct Sweep<'a, R, X> {
     ai: &'a [X],
-    bj: &'a [A],
-    bj1: &'a [A],
-    d2: &'a mut [A],
-    d1: &'a mut [A],
+    bj: &'a [R],
+    bj1: &'a [R],
+    d2: &'a mut [R],
+    d1: &'a mut [R],
 }
 
-impl<X: Query> Sweep<'_, X> {
+impl<R: Record, X: Query<R>> Sweep<'_, R, X> {
     /// Runs the sweep from D(s, i - 1) = `before` and D(s - 1, i - 1) = `up`, with the time
     /// terms of (s, i) and (s + 1, i); returns the last D(s, i) and D(s - 1, i). (The second
     /// curve's value for (s + 1, i) is (s, i - 1)'s, but carried in a register LLVM built it
@@ -119,10 +126,10 @@ impl<X: Query> Sweep<'_, X> {
         self,
         check: bool,
         times: impl Iterator<Item = (f64, f64)>,
-        mut before: V,
-        mut up: V,
-        mins: &mut [V; 2],
-    ) -> (V, V) {
+        mut before: R,
+        mut up: R,
+        mins: &mut [R; 2],
+    ) -> (R, R) {
         let cells = self
             .ai
             .iter()
@@ -132,16 +139,16 @@ impl<X: Query> Sweep<'_, X> {
             .zip(self.d1);
         let [mut min0, mut min1] = *mins;
         for (((((&x, y0), y1), o2), o1), (t0, t1)) in cells.zip(times) {
-            let (dg, left) = (o2.0, o1.0);
-            let v0 = cell::<C, X>(x, y0, t0, &dg, &up, &left);
-            *o2 = A(before);
-            let v1 = cell::<C, X>(x, y1, t1, &up, &before, &v0);
-            *o1 = A(v1);
+            let (dg, left) = (*o2, *o1);
+            let v0 = cell::<C, R, X>(x, y0, t0, &dg, &up, &left);
+            *o2 = before;
+            let v1 = cell::<C, R, X>(x, y1, t1, &up, &before, &v0);
+            *o1 = v1;
             // A branch on a run-time flag: folded in (or the loop split on it), the minima
             // made LLVM split its vectors into 128- and 256-bit pieces.
             if check {
-                min0 = std::array::from_fn(|l| fmin(min0[l], v0[l]));
-                min1 = std::array::from_fn(|l| fmin(min1[l], v1[l]));
+                min0 = R::from_fn(|l| fmin(min0[l], v0[l]));
+                min1 = R::from_fn(|l| fmin(min1[l], v1[l]));
             }
             // Emits nothing; keeps LLVM's loop vectoriser, whose cost model misjudges this
             // loop, from vectorising across cells with gathers (each cell is one vector).
@@ -163,34 +170,34 @@ impl<X: Query> Sweep<'_, X> {
 /// `times[x]` is the paper cost's time term |x - r| (read only when C = 1): cell (t, i) has
 /// |i - j| = |2i - t| <= r, entry 2i - t + r.
 #[inline(always)]
-pub(super) fn pair<const C: u8, X: Query>(
+pub(super) fn pair<const C: u8, R: Record, X: Query<R>>(
     check: bool,
     a: &[X],
-    rev: &[A],
+    rev: &[R],
     times: &[f64],
     (s, r): (usize, usize),
-    d2: &mut [A],
-    d1: &mut [A],
-) -> [V; 2] {
+    d2: &mut [R],
+    d1: &mut [R],
+) -> [R; 2] {
     let m = a.len();
     let (lo0, hi0) = band_span(s, m, r);
     let (lo1, hi1) = band_span(s + 1, m, r);
     let time = |t: usize, i: usize| if C == 1 { times[2 * i + r - t] } else { 0.0 };
     // Lane values of the second curve at j = t - i.
     let y = |t: usize, i: usize| &rev[m - 1 - (t - i)];
-    let mut mins = [INF, INF];
+    let mut mins = [R::INF, R::INF];
     // D(s, i - 1) and D(s - 1, i - 1) for the next i.
-    let mut before = INF;
-    let mut up = d1[lo0].0;
+    let mut before = R::INF;
+    let mut up = d1[lo0];
     let mut i = lo0;
     if lo1 > lo0 {
         // (s + 1, lo0) is outside the band.
         let (dg, left) = (d2[i], d1[i + 1]);
-        let v = cell::<C, X>(a[i], y(s, i), time(s, i), &dg.0, &up, &left.0);
+        let v = cell::<C, R, X>(a[i], y(s, i), time(s, i), &dg, &up, &left);
         keep(check, &mut mins[0], &v);
-        d2[i] = A(before);
-        d1[i + 1] = A::INF;
-        (before, up) = (v, left.0);
+        d2[i] = before;
+        d1[i + 1] = R::INF;
+        (before, up) = (v, left);
         i += 1;
     }
     if i <= hi0 {
@@ -214,17 +221,17 @@ pub(super) fn pair<const C: u8, X: Query>(
             sweep.run::<C>(check, std::iter::repeat((0.0, 0.0)), before, up, &mut mins)
         };
     }
-    d2[hi0 + 1] = A(before);
+    d2[hi0 + 1] = before;
     if hi1 > hi0 {
         // (s, hi0 + 1) is outside the band.
         let i = hi0 + 1;
-        let v = cell::<C, X>(a[i], y(s + 1, i), time(s + 1, i), &up, &before, &INF);
+        let v = cell::<C, R, X>(a[i], y(s + 1, i), time(s + 1, i), &up, &before, &R::INF);
         keep(check, &mut mins[1], &v);
-        d1[i + 1] = A(v);
+        d1[i + 1] = v;
     }
-    d2[lo0] = A::INF;
-    d2[hi0 + 2] = A::INF;
-    d1[lo1] = A::INF;
-    d1[hi1 + 2] = A::INF;
+    d2[lo0] = R::INF;
+    d2[hi0 + 2] = R::INF;
+    d1[lo1] = R::INF;
+    d1[hi1 + 2] = R::INF;
     mins
 }

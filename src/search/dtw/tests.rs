@@ -144,8 +144,10 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
     for round in 0..30 {
         let m = 8 + round;
         let r = 1 + m / 6;
-        // Curves one by one; a group of eight in vector lanes and two alone; two groups and one.
-        let count = [3, 10, 17][round % 3];
+        // Curves one by one; ten (a group of eight and two alone, or one group of twelve);
+        // seventeen (two groups and one, or a group of twelve and five alone); seven (a group
+        // of eight with a lane to spare, or seven alone).
+        let count = [3, 10, 17, 7][round % 4];
         let curves: Vec<(Vec<f64>, Vec<f64>)> = (0..count)
             .map(|_| (walk(&mut rng, m, 2.0), walk(&mut rng, m, 2.0)))
             .collect();
@@ -172,6 +174,26 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
                 exact += w * cdtw(q, c, r, cost, f64::INFINITY);
             }
             assert_eq!(cdtw_sum(&pairs, r, cost, f64::INFINITY), Some(exact));
+            // Every record type and sweep, whichever this processor's dispatch takes.
+            let every = |pairs: &[Pair<'_>], limit: f64| {
+                lockstep::cdtw_sum_every_path(pairs, r, cost, limit)
+            };
+            for got in every(&pairs, f64::INFINITY) {
+                assert_eq!(got, Some(exact), "{count} curves, m {m}, {cost:?}");
+            }
+            for got in every(&pairs, exact) {
+                assert_eq!(
+                    got,
+                    Some(exact),
+                    "{count} curves, m {m}, {cost:?}, at the threshold"
+                );
+            }
+            for got in every(&pairs, exact * 0.5) {
+                assert_eq!(
+                    got, None,
+                    "{count} curves, m {m}, {cost:?}, half the threshold"
+                );
+            }
             // Without a threshold it needs no tails.
             let untailed: Vec<_> = pairs
                 .iter()
