@@ -120,10 +120,18 @@ impl Envelope {
 }
 
 /// out[i] = the best of v[i - d], v[i], v[i + d] (the largest when `LARGER`, else the
-/// smallest), the outer indices clipped to the curve. Compiled for the wider vector units too
-/// (the time-aware bound widens seven envelopes per curve of every query).
-#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
+/// smallest), the outer indices clipped to the curve.
 fn widen<const LARGER: bool>(v: &[f64], d: usize) -> Vec<f64> {
+    let mut out = vec![0.0; v.len()];
+    widen_into::<LARGER>(v, d, &mut out);
+    out
+}
+
+/// [`widen`] into `out` (as long as `v`; a shorter `out` takes the first values), without
+/// allocating: the time-aware bound's levels are widened seven at a time into one buffer per
+/// query curve. Compiled for the wider vector units too.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
+pub fn widen_into<const LARGER: bool>(v: &[f64], d: usize, out: &mut [f64]) {
     let better = |a: f64, b: f64| {
         if LARGER {
             if a >= b { a } else { b }
@@ -133,7 +141,8 @@ fn widen<const LARGER: bool>(v: &[f64], d: usize) -> Vec<f64> {
             b
         }
     };
-    let m = v.len();
+    let m = v.len().min(out.len());
+    let (v, out) = (&v[..m], &mut out[..m]);
     let at = |i: usize| {
         better(
             better(v[i.saturating_sub(d)], v[i]),
@@ -141,18 +150,25 @@ fn widen<const LARGER: bool>(v: &[f64], d: usize) -> Vec<f64> {
         )
     };
     if d.saturating_mul(2) >= m {
-        return (0..m).map(at).collect();
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = at(i);
+        }
+        return;
     }
-    let mut out = Vec::with_capacity(m);
-    out.extend((0..d).map(at));
-    out.extend(
-        v.iter()
-            .zip(&v[d..])
-            .zip(&v[2 * d..])
-            .map(|((&l, &c), &r)| better(better(l, c), r)),
-    );
-    out.extend((m - d..m).map(at));
-    out
+    for (i, o) in out[..d].iter_mut().enumerate() {
+        *o = at(i);
+    }
+    for (((o, &l), &c), &r) in out[d..m - d]
+        .iter_mut()
+        .zip(v)
+        .zip(&v[d..])
+        .zip(&v[2 * d..])
+    {
+        *o = better(better(l, c), r);
+    }
+    for (i, o) in out.iter_mut().enumerate().skip(m - d) {
+        *o = at(i);
+    }
 }
 
 /// The best (by `better`) of every window [i - r, i + r] of `curve` (clipped), into `out`: the

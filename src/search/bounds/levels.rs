@@ -2,7 +2,7 @@
 //! ([`lb_time_aware`]) and levelled ([`TimeLevels`]).
 
 use super::{outside, positive, sum8};
-use crate::curve::envelope::Envelope;
+use crate::curve::envelope::{Envelope, widen_into};
 use crate::search::params::CostMode;
 
 /// The time-aware bound for costs with a time term (SPEC §4): each row i of a path pays at least
@@ -44,8 +44,14 @@ pub fn lb_time_aware(q: &[f64], v: &[f64], r: usize, cost: CostMode, abandon_abo
 /// never below LB_Keogh (the last level is the full band at the largest offset... plus its time).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimeLevels {
-    /// (k_l, envelope of radius k_{l+1} - 1) for each level.
-    levels: Vec<(usize, Envelope)>,
+    /// k_l for each level.
+    starts: Vec<usize>,
+    /// Samples per level.
+    m: usize,
+    /// Level l's envelope of radius k_{l+1} - 1 at `l * m..(l + 1) * m`: one buffer for every
+    /// level (built once per query curve, where fourteen vectors each cost an allocation).
+    upper: Vec<f64>,
+    lower: Vec<f64>,
     time_weight: f64,
 }
 
@@ -58,19 +64,41 @@ impl TimeLevels {
             starts.push(k);
             k *= 2;
         }
-        // Each level's radius is at most 2R + 1 of the one before (R = 0, 1, 3, 7, ..., then
-        // r < 2^(levels)), so each envelope widens the one before it.
-        let mut levels: Vec<(usize, Envelope)> = Vec::with_capacity(starts.len());
-        for (l, &start) in starts.iter().enumerate() {
+        let m = q.len();
+        let levels = starts.len();
+        let (mut upper, mut lower) = (vec![0.0; levels * m], vec![0.0; levels * m]);
+        let finite = !q.iter().fold(false, |seen, x| seen | x.is_nan());
+        let mut previous = None;
+        for l in 0..levels {
             let radius = starts.get(l + 1).map_or(r, |&next| next - 1);
-            let envelope = levels
-                .last()
-                .and_then(|(_, e)| e.widened(radius))
-                .unwrap_or_else(|| Envelope::new(q, radius));
-            levels.push((start, envelope));
+            let at = l * m..(l + 1) * m;
+            match previous {
+                // Each level's radius is at most 3R + 1 of the one before (R = 0, 1, 3, 7, ...,
+                // then r < 2^(levels)), so its envelope widens the one before (the union of
+                // three windows of radius R, Envelope::widened), unless the curve has a NaN.
+                Some(p) if finite && radius <= 3 * p + 1 => {
+                    let (done, rest) = upper.split_at_mut(at.start);
+                    widen_into::<true>(&done[at.start - m..], radius - p, &mut rest[..m]);
+                    let (done, rest) = lower.split_at_mut(at.start);
+                    widen_into::<false>(&done[at.start - m..], radius - p, &mut rest[..m]);
+                }
+                _ if finite && radius == 0 => {
+                    upper[at.clone()].copy_from_slice(q);
+                    lower[at].copy_from_slice(q);
+                }
+                _ => {
+                    let e = Envelope::new(q, radius);
+                    upper[at.clone()].copy_from_slice(&e.upper);
+                    lower[at].copy_from_slice(&e.lower);
+                }
+            }
+            previous = Some(radius);
         }
         Self {
-            levels,
+            starts,
+            m,
+            upper,
+            lower,
             time_weight: cost.time_weight(),
         }
     }
@@ -81,15 +109,15 @@ impl TimeLevels {
         scratch.clear();
         scratch.resize(v.len(), f64::INFINITY);
         let squared = cost == CostMode::Squared;
-        let m = self
-            .levels
-            .iter()
-            .map(|(_, e)| e.upper.len().min(e.lower.len()))
-            .min()
-            .unwrap_or(0)
-            .min(v.len());
+        let m = self.m.min(v.len());
+        let levels = Levels {
+            starts: &self.starts,
+            stride: self.m,
+            upper: &self.upper,
+            lower: &self.lower,
+        };
         level_terms(
-            &self.levels,
+            levels,
             self.time_weight,
             &v[..m],
             squared,
@@ -99,12 +127,21 @@ impl TimeLevels {
     }
 }
 
+/// The levels' envelopes as [`level_terms`] reads them: level l's at `l * stride`.
+#[derive(Clone, Copy)]
+struct Levels<'a> {
+    starts: &'a [usize],
+    stride: usize,
+    upper: &'a [f64],
+    lower: &'a [f64],
+}
+
 /// Each row's term of [`TimeLevels::bound`]: the smallest over the levels of the row's cost
 /// outside the level's envelope plus the level's time, eight rows at a time with the levels
 /// inside (one pass over the rows, vectorised).
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx+fma", "x86_64+avx2+avx"))]
-fn level_terms(
-    levels: &[(usize, Envelope)],
+fn level_terms<'a>(
+    levels: Levels<'a>,
     time_weight: f64,
     v: &[f64],
     squared: bool,
@@ -114,6 +151,16 @@ fn level_terms(
         let d = positive(x - hi) + positive(lo - x);
         (if squared { d * d } else { d }) + time
     };
+    let Levels {
+        starts,
+        stride,
+        upper,
+        lower,
+    } = levels;
+    let level = |l: usize| {
+        let at = l * stride..(l + 1) * stride;
+        (&upper[at.clone()], &lower[at])
+    };
     let full = v.len() / 8 * 8;
     for (c, (o, x)) in out[..full]
         .chunks_exact_mut(8)
@@ -121,10 +168,11 @@ fn level_terms(
         .enumerate()
     {
         let mut acc = [f64::INFINITY; 8];
-        for (start, envelope) in levels {
+        for (l, start) in starts.iter().enumerate() {
             let time = time_weight * *start as f64;
-            let hi = &envelope.upper[c * 8..c * 8 + 8];
-            let lo = &envelope.lower[c * 8..c * 8 + 8];
+            let (upper, lower) = level(l);
+            let hi = &upper[c * 8..c * 8 + 8];
+            let lo = &lower[c * 8..c * 8 + 8];
             for l in 0..8 {
                 let t = term(x[l], hi[l], lo[l], time);
                 acc[l] = if t < acc[l] { t } else { acc[l] };
@@ -134,13 +182,9 @@ fn level_terms(
     }
     for i in full..v.len() {
         let mut acc = f64::INFINITY;
-        for (start, envelope) in levels {
-            let t = term(
-                v[i],
-                envelope.upper[i],
-                envelope.lower[i],
-                time_weight * *start as f64,
-            );
+        for (l, start) in starts.iter().enumerate() {
+            let (upper, lower) = level(l);
+            let t = term(v[i], upper[i], lower[i], time_weight * *start as f64);
             acc = if t < acc { t } else { acc };
         }
         out[i] = acc;
