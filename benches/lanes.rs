@@ -58,6 +58,7 @@ fn lanes(c: &mut Criterion) {
                 let tails = Tails {
                     rows: &zeros,
                     cols: &zeros,
+                    budget: f64::INFINITY,
                 };
                 (q.as_slice(), c.as_slice(), 1.0, tails)
             })

@@ -310,16 +310,27 @@ proptest! {
                 };
                 (suffix(a, &eb), suffix(b, &ea))
             }).collect();
-            let input: Vec<(&[f64], &[f64], f64, Tails<'_>)> = pairs.iter().zip(&tails)
-                .map(|((a, b), (rows, cols))| (a.as_slice(), b.as_slice(), 1.0, Tails { rows, cols }))
-                .collect();
             let mut expected = 0.0;
             for (a, b) in &pairs {
                 expected += cdtw(a, b, r, cost, f64::INFINITY);
             }
-            prop_assert_eq!(cdtw_sum(&input, r, cost, f64::INFINITY), Some(expected));
-            prop_assert_eq!(cdtw_sum(&input, r, cost, expected), Some(expected));
-            prop_assert!(cdtw_sum(&input, r, cost, expected * 0.9 - 1e-6).is_none());
+            // Without a budget, and pruned by each pair's diagonal path cost (an upper bound
+            // of its cDTW: the sum must not move by a bit).
+            for diagonal in [false, true] {
+                let input: Vec<(&[f64], &[f64], f64, Tails<'_>)> = pairs.iter().zip(&tails)
+                    .map(|((a, b), (rows, cols))| {
+                        let budget = if diagonal {
+                            a.iter().zip(b).map(|(x, y)| cost.value_cost(x - y)).sum()
+                        } else {
+                            f64::INFINITY
+                        };
+                        (a.as_slice(), b.as_slice(), 1.0, Tails { rows, cols, budget })
+                    })
+                    .collect();
+                prop_assert_eq!(cdtw_sum(&input, r, cost, f64::INFINITY), Some(expected));
+                prop_assert_eq!(cdtw_sum(&input, r, cost, expected), Some(expected));
+                prop_assert!(cdtw_sum(&input, r, cost, expected * 0.9 - 1e-6).is_none());
+            }
         }
     }
 }

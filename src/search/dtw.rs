@@ -27,11 +27,13 @@ pub fn cdtw(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) 
 
 /// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` bounds the
 /// cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` columns j.. of b;
-/// m + 1 entries each, the last 0. [`cdtw_sum`] abandons on D(i, j) + max(rows[i+1], cols[j+1]).
+/// m + 1 entries each, the last 0. [`cdtw_sum`] abandons on D(i, j) + max(rows[i+1], cols[j+1]),
+/// and prunes the cells where that passes `budget` (a bound on the distance from above).
 #[derive(Debug, Clone, Copy)]
 pub struct Tails<'a> {
     pub rows: &'a [f64],
     pub cols: &'a [f64],
+    pub budget: f64,
 }
 
 /// One curve pair of a candidate for [`cdtw_sum`]: the query's curve, the candidate's, the
@@ -591,7 +593,6 @@ mod sweep;
 #[cfg(target_arch = "x86_64")]
 mod sweep_avx2;
 pub use lockstep::cdtw_sum;
-
 mod lanes;
 pub use lanes::{WIDE, cdtw_wide, cdtw_wide_tails};
 

@@ -18,7 +18,7 @@
 //! negative. The kernel stops as soon as every lane has finished or abandoned.
 
 use super::aligned::{Lanes as A, Record};
-use super::sweep::{INF, avx2_unless, pair, time_table};
+use super::sweep::{Floors, INF, avx2_unless, pair, time_table};
 use super::{band_span, local};
 use crate::search::params::CostMode;
 use multiversion::target::target_cfg_f;
@@ -143,8 +143,17 @@ fn wide_in<const C: u8>(
     // The 2(m - 1) anti-diagonals after the first, two per sweep: s and s + 1.
     for s in (1..2 * (m - 1)).step_by(2) {
         let mins = match avx2 {
-            Some(avx2) => avx2.pair::<C, A, f64, 2>(checking, a, rev, times, (s, r), d2, d1),
-            None => pair::<C, A, f64>(checking, a, rev, times, (s, r), d2, d1),
+            Some(avx2) => avx2.pair::<C, A, f64, 2>(
+                checking,
+                a,
+                rev,
+                times,
+                (s, r),
+                Floors::default(),
+                d2,
+                d1,
+            ),
+            None => pair::<C, A, f64>(checking, a, rev, times, (s, r), Floors::default(), d2, d1),
         }
         .map(|v| v.0);
         if checking {

@@ -126,6 +126,14 @@ fn shape(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<(usize, usi
     Some((m, r.min(m - 1)))
 }
 
+/// Whether [`in_lockstep`]'s groups prune: every pair has its tails (m + 1 entries; checking
+/// needs them too) and some pair a budget to prune by.
+#[inline(always)]
+fn prunes(pairs: &[Pair<'_>], m: usize) -> bool {
+    let tailed = |(_, _, _, t): &Pair<'_>| t.rows.len() > m && t.cols.len() > m;
+    pairs.iter().all(tailed) && pairs.iter().any(|(_, _, _, t)| t.budget.is_finite())
+}
+
 /// [`cdtw_sum`] through each of [`in_lockstep`]'s record types and sweeps, for the tests: groups
 /// of eight and of twelve, with the lane code and (where the processor has it) the AVX2
 /// kernel, whatever path this processor's dispatch would take.
@@ -178,6 +186,7 @@ fn in_lockstep<const C: u8, R: Record, const N: usize>(
     avx2: Option<Avx2>,
 ) -> Option<f64> {
     let checking = abandon_above.is_finite();
+    let pruning = prunes(pairs, m);
     // Partial bounds and the final sum round differently: never abandon on rounding alone.
     let abandon_bound = abandon_above + 1e-9 * abandon_above.abs().max(1.0);
     let terms = BandTerms::new::<C>(r);
@@ -193,7 +202,7 @@ fn in_lockstep<const C: u8, R: Record, const N: usize>(
     let (in_groups, alone) = pairs.split_at(grouped);
     let mut groups: Vec<Group<R>> = in_groups
         .chunks(R::LANES)
-        .map(|chunk| Group::new::<C>(chunk, m, checking))
+        .map(|chunk| Group::new::<C>(chunk, m, checking, pruning))
         .collect();
     let mut lanes: Vec<Lane<'_>> = alone
         .iter()
@@ -250,20 +259,35 @@ fn in_lockstep<const C: u8, R: Record, const N: usize>(
         if total_bound > abandon_bound {
             return None;
         }
+        if pruning {
+            groups
+                .iter_mut()
+                .for_each(|g| g.share_threshold(abandon_bound, total_bound));
+        }
         start = end + 1;
     }
+    let total = total(&groups, &lanes, m);
+    (total <= abandon_above).then_some(total)
+}
+
+/// The weighted sum of the finished curves' distances, in order.
+#[inline(always)]
+fn total<R: Record>(groups: &[Group<R>], lanes: &[Lane<'_>], m: usize) -> f64 {
     let mut total = 0.0;
-    for group in &groups {
+    for group in groups {
         let d = group.distances(m);
-        // A lane without a pair has weight 0 and a finite distance: it adds 0.
+        // A lane without a pair, or of weight 0, adds nothing (pruning may have left it
+        // infinite).
         for l in 0..R::LANES {
-            total += group.weights[l] * d[l];
+            if group.weights[l] != 0.0 {
+                total += group.weights[l] * d[l];
+            }
         }
     }
-    for lane in &lanes {
+    for lane in lanes {
         total += lane.weight * lane.d1[m];
     }
-    (total <= abandon_above).then_some(total)
+    total
 }
 
 /// One curve's anti-diagonal `s` of a slice ending at `end`; returns its weighted partial

@@ -32,6 +32,7 @@ impl Avx2 {
         _: &[R],
         _: &[f64],
         _: (usize, usize),
+        _: Floors,
         _: &mut [R],
         _: &mut [R],
     ) -> [R; 2] {
@@ -44,6 +45,22 @@ impl Avx2 {
 #[inline(always)]
 pub(super) fn avx2_unless(avx512: bool) -> Option<Avx2> {
     if avx512 { None } else { Avx2::detect() }
+}
+
+/// Cells whose i is below `i` or whose j is below `j`: what the pruning of [`cdtw_sum`] has
+/// ruled out of every anti-diagonal still to come (none at (0, 0)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(super) struct Floors {
+    pub(super) i: usize,
+    pub(super) j: usize,
+}
+
+/// [`band_span`] of anti-diagonal `s` without the cells below `floors`; the caller keeps
+/// floors.i + floors.j <= s and each floor within the band, so that the span is not empty.
+#[inline(always)]
+pub(super) fn live_span(s: usize, m: usize, r: usize, floors: Floors) -> (usize, usize) {
+    let (lo, hi) = band_span(s, m, r);
+    (lo.max(floors.i), hi.min(s.saturating_sub(floors.j)))
 }
 
 /// One vector of the eight lanes.
@@ -167,21 +184,24 @@ impl<R: Record, X: Query<R>> Sweep<'_, R, X> {
 /// anti-diagonal per sweep loads three vectors per cell. D(s - 2, i - 1) is read from index
 /// i before D(s, i - 1) is stored there, and D(s - 1, i) from index i + 1 before D(s + 1, i).
 /// Returns each lane's smallest cell of s and of s + 1 when `check` (infinity otherwise).
+/// Only the cells of [`live_span`] are computed (with `floors` zero, the band's).
 /// `times[x]` is the paper cost's time term |x - r| (read only when C = 1): cell (t, i) has
 /// |i - j| = |2i - t| <= r, entry 2i - t + r.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn pair<const C: u8, R: Record, X: Query<R>>(
     check: bool,
     a: &[X],
     rev: &[R],
     times: &[f64],
     (s, r): (usize, usize),
+    floors: Floors,
     d2: &mut [R],
     d1: &mut [R],
 ) -> [R; 2] {
     let m = a.len();
-    let (lo0, hi0) = band_span(s, m, r);
-    let (lo1, hi1) = band_span(s + 1, m, r);
+    let (lo0, hi0) = live_span(s, m, r, floors);
+    let (lo1, hi1) = live_span(s + 1, m, r, floors);
     let time = |t: usize, i: usize| if C == 1 { times[2 * i + r - t] } else { 0.0 };
     // Lane values of the second curve at j = t - i.
     let y = |t: usize, i: usize| &rev[m - 1 - (t - i)];

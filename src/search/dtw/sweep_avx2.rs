@@ -21,8 +21,7 @@ use core::arch::x86_64::{
 };
 
 use super::aligned::Record;
-use super::band_span;
-use super::sweep::Query;
+use super::sweep::{Floors, Query, live_span};
 
 /// A record's lanes as `N` 256-bit vectors (4N lanes).
 type W<const N: usize> = [__m256d; N];
@@ -124,6 +123,7 @@ impl Avx2 {
         rev: &[R],
         times: &[f64],
         sr: (usize, usize),
+        floors: Floors,
         d2: &mut [R],
         d1: &mut [R],
     ) -> [R; 2] {
@@ -134,7 +134,7 @@ impl Avx2 {
         // clones run their body in a nested function without them.)
         #[allow(unsafe_code)]
         unsafe {
-            sweeps::<C, R, X, N>(check, a, rev, times, sr, d2, d1)
+            sweeps::<C, R, X, N>(check, a, rev, times, sr, floors, d2, d1)
         }
     }
 }
@@ -149,6 +149,7 @@ fn sweeps<const C: u8, R: Record, X: Query<R>, const N: usize>(
     rev: &[R],
     times: &[f64],
     (s, r): (usize, usize),
+    floors: Floors,
     d2: &mut [R],
     d1: &mut [R],
 ) -> [R; 2] {
@@ -159,8 +160,8 @@ fn sweeps<const C: u8, R: Record, X: Query<R>, const N: usize>(
     };
     let m = a.len();
     let inf = [k.inf; N];
-    let (lo0, hi0) = band_span(s, m, r);
-    let (lo1, hi1) = band_span(s + 1, m, r);
+    let (lo0, hi0) = live_span(s, m, r, floors);
+    let (lo1, hi1) = live_span(s + 1, m, r, floors);
     let time = |t: usize, i: usize| if C == 1 { times[2 * i + r - t] } else { 0.0 };
     // Lane values of the second curve at j = t - i.
     let y = |t: usize, i: usize| &rev[m - 1 - (t - i)];
@@ -235,6 +236,8 @@ mod tests {
     //! (also where the kernels would pick the AVX-512 clone, so that path is tested there too).
 
     use super::super::aligned::{Lanes, Lanes12, Record};
+    use super::super::band_span;
+    use super::super::sweep::Floors;
     use super::super::sweep::{self, Avx2, time_table};
     use crate::rng::SplitMix64;
 
@@ -248,6 +251,17 @@ mod tests {
 
     fn lanes<R: Record>(rng: &mut SplitMix64, inf: bool) -> R {
         R::from_fn(|_| value(rng, inf))
+    }
+
+    /// No floors half the time, else floors the pruning could have left before anti-diagonal s.
+    fn floors(rng: &mut SplitMix64, s: usize, m: usize, r: usize) -> Floors {
+        if rng.below(2) == 0 {
+            return Floors::default();
+        }
+        let (lo, hi) = band_span(s, m, r);
+        let i = rng.below(hi + 1);
+        let j = rng.below(s - lo.max(i) + 1);
+        Floors { i, j }
     }
 
     /// Every anti-diagonal pair of random buffers through both sweeps: the stored cells and the
@@ -264,6 +278,8 @@ mod tests {
                 let rev: Vec<R> = (0..m).map(|_| lanes(rng, false)).collect();
                 for s in (1..2 * (m - 1)).step_by(2) {
                     for check in [false, true] {
+                        // Floors too, now and then: within the band, their sum at most s.
+                        let floors = floors(rng, s, m, r);
                         let d2: Vec<R> = (0..m + 2).map(|_| lanes(rng, true)).collect();
                         let d1: Vec<R> = (0..m + 2).map(|_| lanes(rng, true)).collect();
                         let (mut e2, mut e1) = (d2.clone(), d1.clone());
@@ -274,6 +290,7 @@ mod tests {
                             &rev,
                             &times,
                             (s, r),
+                            floors,
                             &mut e2,
                             &mut e1,
                         );
@@ -283,6 +300,7 @@ mod tests {
                             &rev,
                             &times,
                             (s, r),
+                            floors,
                             &mut g2,
                             &mut g1,
                         );
@@ -303,6 +321,7 @@ mod tests {
                             &rev,
                             &times,
                             (s, r),
+                            floors,
                             &mut e2,
                             &mut e1,
                         );
@@ -312,6 +331,7 @@ mod tests {
                             &rev,
                             &times,
                             (s, r),
+                            floors,
                             &mut g2,
                             &mut g1,
                         );

@@ -6,6 +6,13 @@ use crate::rng::SplitMix64;
 
 const COSTS: [CostMode; 3] = [CostMode::Paper, CostMode::Abs, CostMode::Squared];
 
+/// No tails and no budget: a pair that neither abandons nor prunes.
+const NO_TAILS: Tails<'static> = Tails {
+    rows: &[],
+    cols: &[],
+    budget: f64::INFINITY,
+};
+
 /// A random walk of `m` steps in [-1, 1] times `scale`.
 fn walk(rng: &mut SplitMix64, m: usize, scale: f64) -> Vec<f64> {
     let mut x = 0.0;
@@ -137,6 +144,21 @@ fn keogh_suffix(v: &[f64], envelope: &Envelope, cost: CostMode) -> Vec<f64> {
     out
 }
 
+/// Every record type and sweep of [`cdtw_sum`], whichever this processor's dispatch takes, sums
+/// `pairs` to `exact` without a threshold and at it, and abandons at half of it.
+fn every_path_sums_to(pairs: &[Pair<'_>], r: usize, cost: CostMode, exact: f64, at: &str) {
+    let every = |limit: f64| lockstep::cdtw_sum_every_path(pairs, r, cost, limit);
+    for got in every(f64::INFINITY) {
+        assert_eq!(got, Some(exact), "{at}");
+    }
+    for got in every(exact) {
+        assert_eq!(got, Some(exact), "{at}, at the threshold");
+    }
+    for got in every(exact * 0.5) {
+        assert_eq!(got, None, "{at}, half the threshold");
+    }
+}
+
 #[test]
 fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
     let mut rng = SplitMix64::new(6);
@@ -160,54 +182,56 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
                     (rows, cols)
                 })
                 .collect();
-            let weights = [1.0, 0.5, 2.0].into_iter().cycle();
-            let pairs: Vec<(&[f64], &[f64], f64, Tails<'_>)> = curves
+            let weights: Vec<f64> = [1.0, 0.5, 2.0].into_iter().cycle().take(count).collect();
+            let alone: Vec<f64> = curves
                 .iter()
-                .zip(&tails)
-                .zip(weights)
-                .map(|(((q, c), (rows, cols)), w)| {
-                    (q.as_slice(), c.as_slice(), w, Tails { rows, cols })
-                })
+                .map(|(q, c)| cdtw(q, c, r, cost, f64::INFINITY))
                 .collect();
+            let diagonal: Vec<f64> = curves
+                .iter()
+                .map(|(q, c)| q.iter().zip(c).map(|(x, y)| cost.value_cost(x - y)).sum())
+                .collect();
+            let with = |budgets: &[f64]| -> Vec<Pair<'_>> {
+                curves
+                    .iter()
+                    .zip(&tails)
+                    .zip(&weights)
+                    .zip(budgets)
+                    .map(|((((q, c), (rows, cols)), &w), &budget)| {
+                        (q.as_slice(), c.as_slice(), w, Tails { rows, cols, budget })
+                    })
+                    .collect()
+            };
+            let pairs = with(&vec![f64::INFINITY; count]);
             let mut exact = 0.0;
-            for (q, c, w, _) in &pairs {
-                exact += w * cdtw(q, c, r, cost, f64::INFINITY);
+            for (d, w) in alone.iter().zip(&weights) {
+                exact += w * d;
             }
             assert_eq!(cdtw_sum(&pairs, r, cost, f64::INFINITY), Some(exact));
-            // Every record type and sweep, whichever this processor's dispatch takes.
-            let every = |pairs: &[Pair<'_>], limit: f64| {
-                lockstep::cdtw_sum_every_path(pairs, r, cost, limit)
-            };
-            for got in every(&pairs, f64::INFINITY) {
-                assert_eq!(got, Some(exact), "{count} curves, m {m}, {cost:?}");
+            // Without pruning, pruning by the diagonal paths' costs, and by the distances
+            // themselves (the tightest budgets that hold them: every cell of an optimal path
+            // must stay).
+            for (budgets, name) in [
+                (vec![f64::INFINITY; count], "no budget"),
+                (diagonal.clone(), "diagonal budgets"),
+                (alone.clone(), "exact budgets"),
+            ] {
+                let at = format!("{count} curves, m {m}, {cost:?}, {name}");
+                every_path_sums_to(&with(&budgets), r, cost, exact, &at);
             }
-            for got in every(&pairs, exact) {
-                assert_eq!(
-                    got,
-                    Some(exact),
-                    "{count} curves, m {m}, {cost:?}, at the threshold"
-                );
-            }
-            for got in every(&pairs, exact * 0.5) {
-                assert_eq!(
-                    got, None,
-                    "{count} curves, m {m}, {cost:?}, half the threshold"
-                );
+            // Budgets that do not hold every distance prune cells some optimal path crosses:
+            // the sum can only grow.
+            let short: Vec<f64> = alone
+                .iter()
+                .map(|d| d * (0.2 + rng.below(100) as f64 / 100.0))
+                .collect();
+            for got in lockstep::cdtw_sum_every_path(&with(&short), r, cost, f64::INFINITY) {
+                assert!(got.is_none_or(|d| d >= exact), "{got:?} below {exact}");
             }
             // Without a threshold it needs no tails.
             let untailed: Vec<_> = pairs
                 .iter()
-                .map(|&(q, c, w, _)| {
-                    (
-                        q,
-                        c,
-                        w,
-                        Tails {
-                            rows: &[],
-                            cols: &[],
-                        },
-                    )
-                })
+                .map(|&(q, c, w, _)| (q, c, w, NO_TAILS))
                 .collect();
             assert_eq!(cdtw_sum(&untailed, r, cost, f64::INFINITY), Some(exact));
             assert_eq!(cdtw_sum(&pairs, r, cost, exact), Some(exact));

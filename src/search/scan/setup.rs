@@ -271,8 +271,14 @@ impl<'a> Setup<'a> {
             let d = dependent_cdtw(&a, &b, &self.weights, self.band, cost, threshold);
             return d.is_finite().then_some(d);
         }
-        // Without a threshold nothing abandons: no tails.
-        let tails = if threshold.is_finite() {
+        // With a time cost the kernel prunes the cells that only paths dearer than the
+        // diagonal cross, once it knows them (each curve's budget its diagonal path's cost):
+        // stepping off the diagonal costs time, so the diagonal is nearly optimal and its cost
+        // a tight budget (clip set, 1024, paper: 38% faster; at 256 about even). Without one
+        // the diagonal is a loose budget, and the pruning's checks cost more than they save
+        // (5-7% slower at 256 and 1024). The tails serve abandoning and pruning alike.
+        let prune = cost.time_weight() > 0.0;
+        let tails = if prune || threshold.is_finite() {
             self.tails(candidate, kept)
         } else {
             Vec::new()
@@ -286,11 +292,18 @@ impl<'a> Setup<'a> {
             .enumerate()
             .map(|(curve, (q, c))| {
                 let (rows, cols) = tails.get(curve).unwrap_or(&none);
+                let budget = if !prune {
+                    f64::INFINITY
+                } else if cost == CostMode::Squared {
+                    diagonal_sum::<true>(&q.values, &c.values)
+                } else {
+                    diagonal_sum::<false>(&q.values, &c.values)
+                };
                 (
                     q.values.as_slice(),
                     c.values.as_slice(),
                     self.weight(curve),
-                    Tails { rows, cols },
+                    Tails { rows, cols, budget },
                 )
             })
             .collect();
@@ -308,14 +321,16 @@ impl<'a> Setup<'a> {
     ) -> Vec<(Vec<f64>, Vec<f64>)> {
         let cost = self.options.cost;
         let mut scratch = Vec::new();
-        self.query
+        // Each curve's per-row and per-column terms first, m + 1 entries with a last 0 ...
+        let mut tails: Vec<(Vec<f64>, Vec<f64>)> = self
+            .query
             .curves
             .iter()
             .zip(&candidate.curves)
             .enumerate()
             .map(|(curve, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
-                suffix_terms(&q.values, &c.envelope, cost, &mut rows);
+                keogh_terms(&q.values, &c.envelope, cost, &mut rows);
                 match self.levels(curve) {
                     Some(levels) => {
                         // The visit bounds' terms when they computed this curve's.
@@ -326,40 +341,54 @@ impl<'a> Setup<'a> {
                                 &scratch
                             }
                         };
-                        cols.clear();
-                        cols.resize(terms.len() + 1, 0.0);
-                        for i in (0..terms.len()).rev() {
-                            cols[i] = cols[i + 1] + terms[i];
-                        }
+                        cols.reserve(terms.len() + 1);
+                        cols.extend_from_slice(terms);
+                        cols.push(0.0);
                     }
-                    None => suffix_terms(&c.values, &q.envelope, cost, &mut cols),
+                    None => keogh_terms(&c.values, &q.envelope, cost, &mut cols),
                 }
                 (rows, cols)
             })
-            .collect()
+            .collect();
+        // ... then every suffix sum in one backward pass, the curves' chains of additions side
+        // by side (one at a time, each waited on its last addition; the sums are the same).
+        let longest = tails
+            .iter()
+            .map(|(rows, cols)| rows.len().max(cols.len()))
+            .max()
+            .unwrap_or(0);
+        for i in (0..longest.saturating_sub(1)).rev() {
+            for (rows, cols) in &mut tails {
+                for v in [rows, cols] {
+                    if i + 1 < v.len() {
+                        v[i] += v[i + 1];
+                    }
+                }
+            }
+        }
+        tails
     }
 }
 
-/// Suffix sums of the LB_Keogh terms (SPEC §4) of `v` against `envelope`: out[i] = sum of
-/// terms i..m, out[m] = 0.
-fn suffix_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f64>) {
-    let m = v.len();
+/// The LB_Keogh terms (SPEC §4) of `v` against `envelope`, then a 0: m + 1 entries, which
+/// [`Setup::tails`] turns into suffix sums (out[i] = sum of terms i..m, out[m] = 0).
+fn keogh_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f64>) {
     out.clear();
-    out.resize(m + 1, 0.0);
-    let mut acc = 0.0;
-    for i in (0..m).rev() {
-        let (hi, lo) = (envelope.upper[i], envelope.lower[i]);
-        let x = v[i];
-        let d = if x > hi {
-            x - hi
-        } else if x < lo {
-            lo - x
-        } else {
-            0.0
-        };
-        acc += cost.value_cost(d);
-        out[i] = acc;
-    }
+    out.extend(
+        v.iter()
+            .zip(envelope.upper.iter().zip(&envelope.lower))
+            .map(|(&x, (&hi, &lo))| {
+                let d = if x > hi {
+                    x - hi
+                } else if x < lo {
+                    lo - x
+                } else {
+                    0.0
+                };
+                cost.value_cost(d)
+            }),
+    );
+    out.push(0.0);
 }
 
 /// The value costs of the diagonal path of `a` against `b`, in eight partial sums (one running
