@@ -148,7 +148,10 @@ fn level_terms<'a>(
     out: &mut [f64],
 ) {
     let term = |x: f64, hi: f64, lo: f64, time: f64| {
-        let d = positive(x - hi) + positive(lo - x);
+        // At most one of x - hi and lo - x is positive (lo <= hi): the larger, if positive, is
+        // their positive parts' sum, one operation fewer.
+        let (above, below) = (x - hi, lo - x);
+        let d = positive(if above > below { above } else { below });
         (if squared { d * d } else { d }) + time
     };
     let Levels {
