@@ -26,7 +26,7 @@ pub fn cdtw(a: &[f64], b: &[f64], r: usize, cost: CostMode, abandon_above: f64) 
 }
 
 /// What the rest of a path must still pay (UCR Suite's cumulative bound): `rows[i]` bounds the
-/// cost of rows i.. of a (suffix sums of per-row LB_Keogh terms), `cols[j]` columns j.. of b;
+/// value cost, time not counted, of rows i.. of a (LB_Keogh terms), `cols[j]` columns j.. of b;
 /// m + 1 entries each, the last 0. [`cdtw_sum`] abandons on D(i, j) + max(rows[i+1], cols[j+1]),
 /// and prunes the cells where that passes `budget` (a bound on the distance from above).
 #[derive(Debug, Clone, Copy)]

@@ -154,7 +154,8 @@ impl<R: Record> Group<R> {
     /// With the paper cost (C = 1) the rows' tail counts the time the rest of the path pays
     /// too: from |i - j| = k back to the last cell's 0 it steps through offsets k - 1, ..., 1,
     /// 0 (each step changes the offset by at most one), k (k - 1) / 2 in all, on top of
-    /// the rows' value terms (each a bound of its row's cheapest value part).
+    /// the rows' value terms (each a bound of its row's cheapest value part; so `rows` must
+    /// not count time, as [`super::Tails`] says).
     #[inline(always)]
     fn dead<const C: u8>(&self, d: &[R], (m, r): (usize, usize), t: usize, i: usize) -> bool {
         let (lo, hi) = live_span(t, m, r, self.floors);

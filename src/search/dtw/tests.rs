@@ -182,7 +182,12 @@ fn the_lockstep_sum_is_the_sum_of_cdtws_or_abandons_above_the_threshold() {
                     (rows, cols)
                 })
                 .collect();
-            let weights: Vec<f64> = [1.0, 0.5, 2.0].into_iter().cycle().take(count).collect();
+            // A weight of 0 too: its lane needs no distance (a group prunes it to anything).
+            let weights: Vec<f64> = [1.0, 0.5, 2.0, 0.0]
+                .into_iter()
+                .cycle()
+                .take(count)
+                .collect();
             let alone: Vec<f64> = curves
                 .iter()
                 .map(|(q, c)| cdtw(q, c, r, cost, f64::INFINITY))
