@@ -82,10 +82,6 @@ impl TimeLevels {
                     let (done, rest) = lower.split_at_mut(at.start);
                     widen_into::<false>(&done[at.start - m..], radius - p, &mut rest[..m]);
                 }
-                _ if finite && radius == 0 => {
-                    upper[at.clone()].copy_from_slice(q);
-                    lower[at].copy_from_slice(q);
-                }
                 _ => {
                     let e = Envelope::new(q, radius);
                     upper[at.clone()].copy_from_slice(&e.upper);

@@ -1,7 +1,8 @@
 //! Curve pairs of one candidate in the lanes of a record, for [`super::cdtw_sum`] (SPEC §3):
 //! eight (one AVX-512 vector) or, with the AVX2 kernel, twelve (three AVX2 vectors, so that
 //! the ten bone-angle curves go in one sweep: at 256, 94–98 µs where a group of eight and two
-//! lone curves took 100–107). A cell is one record holding that cell of the group's curves (transposed), as
+//! lone curves took 100–107). A cell is one record holding that cell of the group's curves
+//! (transposed), as
 //! [`super::cdtw_wide`] holds one cell of eight candidates, so an anti-diagonal is read whole
 //! vectors at a time from where it was stored (the single-curve kernel reads its previous
 //! anti-diagonal shifted by a cell, which waits on the stores). The query's values differ by
@@ -130,9 +131,10 @@ impl<R: Record> Group<R> {
     /// threshold leaves it once the other lanes' partial bounds are paid,
     /// (threshold - (total - w p)) / w. A candidate whose distance is within the threshold has
     /// every lane within that (each lane's distance is at least its partial bound); one whose
-    /// distance is not may lose cells and only grow, and is abandoned all the same.
+    /// distance is not may lose cells and only grow, and is abandoned all the same. For groups
+    /// that prune.
     pub(super) fn share_threshold(&mut self, threshold: f64, total: f64) {
-        if !self.pruning || !threshold.is_finite() {
+        if !threshold.is_finite() {
             return;
         }
         for l in 0..R::LANES {
@@ -197,7 +199,7 @@ impl<R: Record> Group<R> {
     #[inline(always)]
     fn prune<const C: u8>(&mut self, m: usize, r: usize, s: usize) {
         let next = s + 2;
-        if next > 2 * (m - 1) || self.rows.len() <= m || self.cols_rev.len() <= m {
+        if next > 2 * (m - 1) {
             return;
         }
         let (lo, hi) = band_span(next, m, r);

@@ -19,8 +19,9 @@ use multiversion::target::target_cfg_f;
 /// bounds passes `abandon_above` (checked every [`CHECK_EVERY`] anti-diagonals). Curve k's
 /// partial bound after anti-diagonal s is the smaller of anti-diagonals s - 1 and s's min of
 /// D(i,j) + max(rows[i+1], cols[j+1]), since its path crosses one of them. Abandoning on the
-/// sum, rather than curve after curve, stops a candidate as soon as its total is known to lose. Cells are computed as [`cdtw`] does, and
-/// the curves summed in order: a completed result equals the sum of [`cdtw`]s.
+/// sum, rather than curve after curve, stops a candidate as soon as its total is known to lose.
+/// Cells are computed as [`cdtw`] does, and the curves summed in order: a completed result
+/// equals the sum of [`cdtw`]s.
 pub fn cdtw_sum(pairs: &[Pair<'_>], r: usize, cost: CostMode, abandon_above: f64) -> Option<f64> {
     match cost {
         CostMode::Paper => lockstep::<1>(pairs, r, abandon_above),
@@ -119,8 +120,7 @@ fn shape(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<(usize, usi
         .map(|(a, b, _, _)| a.len().min(b.len()))
         .min()
         .unwrap_or(0);
-    let short = |(_, _, _, t): &Pair<'_>| t.rows.len() <= m || t.cols.len() <= m;
-    if m == 0 || r == 0 || abandon_above.is_finite() && pairs.iter().any(short) {
+    if m == 0 || r == 0 || abandon_above.is_finite() && !pairs.iter().all(|p| tailed(p, m)) {
         return None;
     }
     Some((m, r.min(m - 1)))
@@ -130,8 +130,13 @@ fn shape(pairs: &[Pair<'_>], r: usize, abandon_above: f64) -> Option<(usize, usi
 /// needs them too) and some pair a budget to prune by.
 #[inline(always)]
 fn prunes(pairs: &[Pair<'_>], m: usize) -> bool {
-    let tailed = |(_, _, _, t): &Pair<'_>| t.rows.len() > m && t.cols.len() > m;
-    pairs.iter().all(tailed) && pairs.iter().any(|(_, _, _, t)| t.budget.is_finite())
+    pairs.iter().all(|p| tailed(p, m)) && pairs.iter().any(|(_, _, _, t)| t.budget.is_finite())
+}
+
+/// Whether `pair` has tails of m + 1 entries.
+#[inline(always)]
+fn tailed((_, _, _, t): &Pair<'_>, m: usize) -> bool {
+    t.rows.len() > m && t.cols.len() > m
 }
 
 /// [`cdtw_sum`] through each of [`in_lockstep`]'s record types and sweeps, for the tests: groups

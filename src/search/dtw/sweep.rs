@@ -1,9 +1,10 @@
 //! Two anti-diagonals of cDTW (SPEC §3) in one sweep, for the kernels whose cell is one record
 //! of lanes ([`super::aligned`]: [`super::cdtw_wide`]'s eight candidates, [`super::cdtw_sum`]'s
-//! groups of eight or twelve curves): in place in two buffers, the second anti-diagonal's cell takes its three
-//! neighbours from registers, so a sweep loads two stored vectors per two cells where one
-//! anti-diagonal at a time loads three per cell. Every cell is c + min(min(diag, up), left),
-//! the expression of [`super::cdtw`], so a lane equals it bit for bit.
+//! groups of eight or twelve curves): in place in two buffers, the second anti-diagonal's cell
+//! takes its three neighbours from registers, so a sweep loads two stored vectors per two
+//! cells where one anti-diagonal at a time loads three per cell. Every cell is
+//! c + min(min(diag, up), left), the expression of [`super::cdtw`], so a lane equals it bit for
+//! bit.
 
 use super::aligned::Record;
 use super::{band_span, fmin, local};
@@ -47,8 +48,8 @@ pub(super) fn avx2_unless(avx512: bool) -> Option<Avx2> {
     if avx512 { None } else { Avx2::detect() }
 }
 
-/// Cells whose i is below `i` or whose j is below `j`: what the pruning of [`cdtw_sum`] has
-/// ruled out of every anti-diagonal still to come (none at (0, 0)).
+/// Cells whose i is below `i` or whose j is below `j`: what the pruning of
+/// [`super::cdtw_sum`] has ruled out of every anti-diagonal still to come (none at (0, 0)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub(super) struct Floors {
     pub(super) i: usize,

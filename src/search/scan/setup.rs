@@ -6,7 +6,7 @@ use super::stages::{Stages, VisitBound};
 use super::{QueryKind, ScanOptions};
 use crate::curve::Envelope;
 use crate::search::bounds::{
-    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
+    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps, outside,
 };
 use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
@@ -235,13 +235,7 @@ impl<'a> Setup<'a> {
         let cost = self.options.cost;
         let mut total = 0.0;
         for (curve, (q, c)) in self.query.curves.iter().zip(&candidate.curves).enumerate() {
-            let w = self.weight(curve);
-            let sum = if cost == CostMode::Squared {
-                diagonal_sum::<true>(&q.values, &c.values)
-            } else {
-                diagonal_sum::<false>(&q.values, &c.values)
-            };
-            total += w * sum;
+            total += self.weight(curve) * diagonal_of(cost, &q.values, &c.values);
         }
         // Summation order differs from cDTW's: leave room for rounding.
         total * (1.0 + 1e-9) + 1e-9
@@ -292,12 +286,10 @@ impl<'a> Setup<'a> {
             .enumerate()
             .map(|(curve, (q, c))| {
                 let (rows, cols) = tails.get(curve).unwrap_or(&none);
-                let budget = if !prune {
-                    f64::INFINITY
-                } else if cost == CostMode::Squared {
-                    diagonal_sum::<true>(&q.values, &c.values)
+                let budget = if prune {
+                    diagonal_of(cost, &q.values, &c.values)
                 } else {
-                    diagonal_sum::<false>(&q.values, &c.values)
+                    f64::INFINITY
                 };
                 (
                     q.values.as_slice(),
@@ -377,18 +369,18 @@ fn keogh_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f64
     out.extend(
         v.iter()
             .zip(envelope.upper.iter().zip(&envelope.lower))
-            .map(|(&x, (&hi, &lo))| {
-                let d = if x > hi {
-                    x - hi
-                } else if x < lo {
-                    lo - x
-                } else {
-                    0.0
-                };
-                cost.value_cost(d)
-            }),
+            .map(|(&x, (&hi, &lo))| cost.value_cost(outside(x, lo, hi))),
     );
     out.push(0.0);
+}
+
+/// The value costs of the diagonal path of `a` against `b` under `cost` ([`diagonal_sum`]).
+fn diagonal_of(cost: CostMode, a: &[f64], b: &[f64]) -> f64 {
+    if cost == CostMode::Squared {
+        diagonal_sum::<true>(a, b)
+    } else {
+        diagonal_sum::<false>(a, b)
+    }
 }
 
 /// The value costs of the diagonal path of `a` against `b`, in eight partial sums (one running
