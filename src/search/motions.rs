@@ -77,6 +77,22 @@ impl Motions {
         self.len() == 0
     }
 
+    /// Which motion `query` is, when it is one of these (the same object, not an equal copy)
+    /// and already in memory; `first` is tried before the rest (a scan's excluded motions:
+    /// a motion searched against the others). Reads none on demand.
+    pub fn position_of(&self, query: &MotionFeatures, first: &[usize]) -> Option<usize> {
+        let held = |c: usize| match &self.0 {
+            Store::Owned(v) => v.get(c),
+            Store::OnDemand { cells, .. } => cells.get(c).and_then(OnceLock::get),
+        };
+        let is = |c: &usize| held(*c).is_some_and(|m| std::ptr::eq(m, query));
+        first
+            .iter()
+            .copied()
+            .find(is)
+            .or_else(|| (0..self.len()).find(is))
+    }
+
     /// Motions held in memory (capacity for owned ones, those read so far for the others).
     pub fn capacity(&self) -> usize {
         match &self.0 {

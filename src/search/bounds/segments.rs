@@ -85,6 +85,39 @@ impl SegmentMeans {
     }
 }
 
+impl SegmentMeans {
+    /// A curve of `m` samples in segments of `width` from its row of a quantised table (as
+    /// [`crate::search::scan::FirstPass`] keeps every index motion's): `mean` its segment
+    /// means in steps rounded down (the mean lies within a step above), `upper` and `lower`
+    /// its envelope's rounded outwards. For an index motion as the query, without reading its
+    /// curves again: each interval holds [`SegmentMeans::new`]'s, at most a step wider.
+    pub fn from_steps(
+        m: usize,
+        width: usize,
+        (mean, upper, lower): (&[u16], &[u16], &[u16]),
+        step: f64,
+    ) -> Self {
+        let width = width.max(1);
+        let n = m
+            .div_ceil(width)
+            .min(mean.len())
+            .min(upper.len())
+            .min(lower.len());
+        Self {
+            len: (0..n).map(|k| width.min(m - k * width) as f64).collect(),
+            mean_low: mean[..n].iter().map(|&t| f64::from(t)).collect(),
+            // As the candidate's side reads a stored mean ([`candidate_term`]).
+            mean_high: mean[..n]
+                .iter()
+                .map(|&t| f64::from(t) + 1.0 + 1e-5)
+                .collect(),
+            upper: upper[..n].iter().map(|&t| f64::from(t)).collect(),
+            lower: lower[..n].iter().map(|&t| f64::from(t)).collect(),
+            step,
+        }
+    }
+}
+
 /// LB_Keogh over segment means (beyond the paper; a lower bound by SPEC §4): for a segment
 /// of n samples, sum_i d(v_i, [L_i, U_i]) >= n d(mean v, [mean L, mean U]), because
 /// sum (v_i - U_i)+ >= (sum (v_i - U_i))+ and likewise below (and for the squared cost

@@ -439,6 +439,49 @@ impl Setup<'_> {
         }
     }
 
+    /// Each of `slots`' diagonal-path cost (the paper cost's value part, |q_i - c_i| summed,
+    /// weighted), roughly: from the table's values in steps (a quarter of the bytes of the
+    /// curves), the query's rounded the same way; within a step a sample of the exact one.
+    /// For choosing pilots, which needs no bound; None without steps.
+    pub(super) fn rough_diagonals(
+        &self,
+        pass: &FirstPass,
+        candidates: &[usize],
+        slots: &[usize],
+    ) -> Option<Vec<f64>> {
+        let n = pass.length;
+        if pass.step <= 0.0 || pass.curves != self.query.curves.len() {
+            return None;
+        }
+        let per_step = 1.0 / pass.step;
+        // Saturating casts: a value off the table's range (not one of the index's) only
+        // makes the choice rougher.
+        let query: Vec<u16> = self
+            .query
+            .curves
+            .iter()
+            .flat_map(|c| c.values.iter().take(n))
+            .map(|&x| ((x - pass.origin) * per_step) as u16)
+            .collect();
+        let row = pass.curves * n;
+        let mut out = Vec::with_capacity(slots.len());
+        for &slot in slots {
+            let c = *candidates.get(slot)?;
+            let values = pass.values.get(c * row..(c + 1) * row)?;
+            let mut total = 0.0;
+            for (curve, (q, v)) in query.chunks(n).zip(values.chunks(n)).enumerate() {
+                let steps: u64 = q
+                    .iter()
+                    .zip(v)
+                    .map(|(&a, &b)| u64::from(a.abs_diff(b)))
+                    .sum();
+                total += self.weight(curve) * steps as f64;
+            }
+            out.push(total * pass.step);
+        }
+        Some(out)
+    }
+
     /// An upper bound of the k-th best distance from a sample of the candidates, before any
     /// ordering: the first pass's bounds of every `stride`-th candidate pick the most promising
     /// few, whose diagonal paths' costs (the diagonal lies in every band) bound their cDTWs,

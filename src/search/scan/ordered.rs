@@ -241,7 +241,7 @@ fn first_pass_with_pilots(
             (*t, *p) = (*total, true);
         }
     }
-    let pilots = choose_pilots(setup, candidates, &mut pool, neighbours);
+    let pilots = choose_pilots(setup, pass, candidates, &mut pool, neighbours);
     let mut early = Vec::new();
     for &(total, slot) in &pilots {
         let own = bounds
@@ -285,22 +285,35 @@ fn by_bound(a: &(f64, usize), b: &(f64, usize)) -> std::cmp::Ordering {
 /// The k pilots (weighted bound, slot) of the `pool` (finer bounds done), for k nearest.
 fn choose_pilots(
     setup: &Setup<'_>,
+    pass: &FirstPass,
     candidates: &[usize],
     pool: &mut [(f64, usize)],
     neighbours: usize,
 ) -> Vec<(f64, usize)> {
-    // With a time cost, the pool's smallest diagonal-path costs (upper bounds) name the pilots:
-    // the time term keeps the warping paths near the diagonal, so its cost tracks the distance
-    // more closely than the lower bounds do (docs/results.md §4); without one, its smallest
-    // bounds.
+    // With a time cost, the pool's smallest diagonal-path costs name the pilots: the time term
+    // keeps the warping paths near the diagonal, so its cost tracks the distance more closely
+    // than the lower bounds do (docs/results.md §4); taken from the table's values in steps,
+    // which read a quarter of the bytes (the pilots' distances are computed exactly; only
+    // the choice is rough). Without one, its smallest bounds.
     if setup.options.cost.time_weight() > 0.0 {
+        let slots: Vec<usize> = pool.iter().map(|&(_, slot)| slot).collect();
+        let diagonals = setup
+            .rough_diagonals(pass, candidates, &slots)
+            .unwrap_or_else(|| {
+                slots
+                    .iter()
+                    .map(|&slot| {
+                        candidates
+                            .get(slot)
+                            .and_then(|&c| setup.index.motions.get(c))
+                            .map_or(f64::INFINITY, |m| setup.diagonal_cost(m))
+                    })
+                    .collect()
+            });
         let mut by_upper: Vec<(f64, usize, f64)> = pool
             .iter()
-            .filter_map(|&(total, slot)| {
-                let c = *candidates.get(slot)?;
-                let m = setup.index.motions.get(c)?;
-                Some((setup.diagonal_cost(m), slot, total))
-            })
+            .zip(diagonals)
+            .map(|(&(total, slot), diagonal)| (diagonal, slot, total))
             .collect();
         by_upper.sort_unstable_by(|a, b| by_bound(&(a.0, a.1), &(b.0, b.1)));
         by_upper

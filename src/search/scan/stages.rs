@@ -76,7 +76,7 @@ impl Stages {
                 let table = Some(index.first_pass()).filter(|pass| pass.step > 0.0);
                 let order = match table {
                     Some(pass) => {
-                        let means = query_means(query, pass);
+                        let means = query_means(index, query, options, pass);
                         let summary = SegmentMeans::concat(means.iter().map(|[s, _]| s));
                         OrderBound::TableSegments(means, summary)
                     }
@@ -161,7 +161,19 @@ impl Stages {
 
 /// The query's means over segments of [`SUMMARY`] and of [`SEGMENT`] samples, per curve, in
 /// the table's steps.
-fn query_means(query: &MotionFeatures, pass: &FirstPass) -> Vec<[SegmentMeans; 2]> {
+fn query_means(
+    index: &SearchIndex,
+    query: &MotionFeatures,
+    options: &ScanOptions,
+    pass: &FirstPass,
+) -> Vec<[SegmentMeans; 2]> {
+    // An index motion's means are in the table already (built from the same curves): reading
+    // them is a fraction of computing them (at length 256, about 5% of a query's time).
+    if let Some(c) = index.motions.position_of(query, &options.exclude)
+        && let Some(means) = table_means(pass, c, query.curves.len())
+    {
+        return means;
+    }
     query
         .curves
         .iter()
@@ -169,6 +181,40 @@ fn query_means(query: &MotionFeatures, pass: &FirstPass) -> Vec<[SegmentMeans; 2
             [SUMMARY, SEGMENT].map(|width| {
                 SegmentMeans::new(&c.values, &c.envelope, width, pass.origin, pass.step)
             })
+        })
+        .collect()
+}
+
+/// Motion `c`'s means per curve at both levels from the table, when it has `curves` curves.
+fn table_means(pass: &FirstPass, c: usize, curves: usize) -> Option<Vec<[SegmentMeans; 2]>> {
+    if pass.curves != curves {
+        return None;
+    }
+    fn row(
+        (c, k, curves, n): (usize, usize, usize, usize),
+        [mean, upper, lower]: [&[u16]; 3],
+    ) -> Option<(&[u16], &[u16], &[u16])> {
+        let at = (c * curves + k) * n..(c * curves + k + 1) * n;
+        Some((
+            mean.get(at.clone())?,
+            upper.get(at.clone())?,
+            lower.get(at)?,
+        ))
+    }
+    (0..curves)
+        .map(|k| {
+            let summary = row(
+                (c, k, curves, pass.summary_segments),
+                [&pass.summary_mean, &pass.summary_upper, &pass.summary_lower],
+            )?;
+            let fine = row(
+                (c, k, curves, pass.segments),
+                [&pass.mean, &pass.upper, &pass.lower],
+            )?;
+            Some([
+                SegmentMeans::from_steps(pass.length, SUMMARY, summary, pass.step),
+                SegmentMeans::from_steps(pass.length, SEGMENT, fine, pass.step),
+            ])
         })
         .collect()
 }
@@ -202,6 +248,56 @@ mod tests {
         values[7] = last;
         let index = SearchIndex::from_motions(params, vec!["a".into()], vec![curve(values)]);
         (index, query)
+    }
+
+    #[test]
+    fn an_index_motions_means_from_the_table_hold_the_computed_ones_within_a_step() {
+        let params = IndexParams {
+            length: 100,
+            ..IndexParams::default()
+        };
+        let motion = |phase: f64| MotionFeatures {
+            curves: (0..3)
+                .map(|k| {
+                    let values = (0..100)
+                        .map(|i| {
+                            let t = f64::from(i) * 0.13 + phase * f64::from(k + 1);
+                            30.0 + 70.0 * t.sin() - 9.0 * (2.3 * t).cos()
+                        })
+                        .collect();
+                    CurveFeatures::new(values, &params)
+                })
+                .collect(),
+        };
+        let motions = (0..5).map(|p| motion(f64::from(p) * 0.7)).collect();
+        let names = ["a", "b", "c"].map(String::from).to_vec();
+        let index = SearchIndex::from_motions(params, names, motions);
+        let pass = index.first_pass();
+        assert!(pass.step > 0.0);
+        let options = ScanOptions::default();
+        for c in 0..index.len() {
+            let query = &index.motions[c];
+            assert_eq!(index.motions.position_of(query, &[]), Some(c));
+            let copy = query.clone();
+            assert_eq!(index.motions.position_of(&copy, &[c]), None);
+            let stored = query_means(&index, query, &options, pass);
+            let computed = query_means(&index, &copy, &options, pass);
+            assert_eq!(stored.len(), 3);
+            for (s, f) in stored.iter().flatten().zip(computed.iter().flatten()) {
+                assert_eq!(s.len, f.len);
+                assert_eq!(s.step, f.step);
+                for i in 0..f.len.len() {
+                    let (low, high) = (s.mean_low[i], s.mean_high[i]);
+                    assert!(
+                        low <= f.mean_low[i] && f.mean_low[i] - low <= 1.0,
+                        "{c} {i}"
+                    );
+                    assert!(high >= f.mean_high[i] && high - f.mean_high[i] <= 1.0 + 1e-4);
+                    assert!(s.upper[i] >= f.upper[i] && s.upper[i] - f.upper[i] <= 1.0);
+                    assert!(s.lower[i] <= f.lower[i] && f.lower[i] - s.lower[i] <= 1.0);
+                }
+            }
+        }
     }
 
     /// The visit bounds by name.
