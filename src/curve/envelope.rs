@@ -123,16 +123,16 @@ impl Envelope {
 /// smallest), the outer indices clipped to the curve.
 fn widen<const LARGER: bool>(v: &[f64], d: usize) -> Vec<f64> {
     let mut out = vec![0.0; v.len()];
-    widen_into::<LARGER>(v, d, &mut out);
+    widen_into::<f64, LARGER>(v, d, &mut out);
     out
 }
 
 /// [`widen`] into `out` (as long as `v`; a shorter `out` takes the first values), without
 /// allocating: the time-aware bound's levels are widened seven at a time into one buffer per
-/// query curve. Compiled for the wider vector units too.
+/// query curve (in f64, or in f32 steps). Compiled for the wider vector units too.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-pub fn widen_into<const LARGER: bool>(v: &[f64], d: usize, out: &mut [f64]) {
-    let better = |a: f64, b: f64| {
+pub fn widen_into<T: Copy + PartialOrd, const LARGER: bool>(v: &[T], d: usize, out: &mut [T]) {
+    let better = |a: T, b: T| {
         if LARGER {
             if a >= b { a } else { b }
         } else if a <= b {

@@ -4,9 +4,11 @@
 use super::params::CostMode;
 use crate::curve::envelope::Envelope;
 
+mod level_steps;
 mod levels;
 mod lowe;
 mod segments;
+pub use level_steps::LevelSteps;
 pub use levels::{TimeLevels, lb_time_aware};
 pub use lowe::{
     LoweShape, lb_keogh_lowe_full, lb_keogh_lowe_paper, lb_keogh_lowe_seg, segment_correction,

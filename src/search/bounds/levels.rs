@@ -78,9 +78,9 @@ impl TimeLevels {
                 // three windows of radius R, Envelope::widened), unless the curve has a NaN.
                 Some(p) if finite && radius <= 3 * p + 1 => {
                     let (done, rest) = upper.split_at_mut(at.start);
-                    widen_into::<true>(&done[at.start - m..], radius - p, &mut rest[..m]);
+                    widen_into::<f64, true>(&done[at.start - m..], radius - p, &mut rest[..m]);
                     let (done, rest) = lower.split_at_mut(at.start);
-                    widen_into::<false>(&done[at.start - m..], radius - p, &mut rest[..m]);
+                    widen_into::<f64, false>(&done[at.start - m..], radius - p, &mut rest[..m]);
                 }
                 _ => {
                     let e = Envelope::new(q, radius);

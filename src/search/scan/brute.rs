@@ -77,7 +77,7 @@ fn chunk_distances(setup: &Setup<'_>, chunk: &[usize]) -> [f64; WIDE] {
         for (lane, &c) in chunk.iter().enumerate() {
             if let Some(d) = motions
                 .get(c)
-                .and_then(|f| setup.distance(f, f64::INFINITY, None))
+                .and_then(|f| setup.distance(c, f, f64::INFINITY, None))
             {
                 totals[lane] = d;
             }

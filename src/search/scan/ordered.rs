@@ -541,7 +541,7 @@ fn decide(
     (lower, threshold): (f64, f64),
     kept: Option<&VisitTerms>,
 ) -> Outcome {
-    match setup.distance(candidate, threshold, kept) {
+    match setup.distance(c, candidate, threshold, kept) {
         Some(d) => {
             best.offer(Match {
                 motion: c,

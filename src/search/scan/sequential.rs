@@ -46,7 +46,7 @@ pub(super) fn sequential_scan(
                 distance: None,
             }
         } else {
-            let d = full_distance(setup, candidate);
+            let d = full_distance(setup, c, candidate);
             best.offer(Match {
                 motion: c,
                 distance: d,
@@ -67,10 +67,10 @@ pub(super) fn sequential_scan(
 }
 
 /// The motion distance without early abandoning, as the paper computed it.
-fn full_distance(setup: &Setup<'_>, candidate: &MotionFeatures) -> f64 {
+fn full_distance(setup: &Setup<'_>, c: usize, candidate: &MotionFeatures) -> f64 {
     if setup.options.dependent {
         return setup
-            .distance(candidate, f64::INFINITY, None)
+            .distance(c, candidate, f64::INFINITY, None)
             .unwrap_or(f64::INFINITY);
     }
     candidate

@@ -6,15 +6,25 @@ use super::stages::{Stages, VisitBound};
 use super::{QueryKind, ScanOptions};
 use crate::curve::Envelope;
 use crate::search::bounds::{
-    TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps, outside,
+    LevelSteps, TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
+    outside,
 };
 use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
 use crate::search::params::{BoundMode, CostMode};
 use std::sync::OnceLock;
 
+/// A query curve's levels for the time-aware bound (SPEC §4): in the first-pass table's steps
+/// when the scan reads the table (half the bytes, against the candidates' u16 values: about
+/// twice as fast), else in f64 against the candidates' curves.
+#[derive(Debug)]
+pub(super) enum QueryLevels {
+    Steps(LevelSteps),
+    Values(TimeLevels),
+}
+
 /// What a candidate's visit bounds computed that its cDTW's tails read again: each curve's
-/// per-row terms of the time-aware bound ([`TimeLevels::bound`]), when computed. One per
+/// per-row terms of the time-aware bound ([`Setup::time_bound`]), when computed. One per
 /// thread, reused from candidate to candidate.
 #[derive(Debug, Default)]
 pub(super) struct VisitTerms {
@@ -64,7 +74,7 @@ pub(super) struct Setup<'a> {
     /// time-aware bound and for the column tails of early abandoning. Each is built when first
     /// read ([`Setup::levels`]): a query decided by its pilots and the first pass reads none,
     /// and a visit's time-aware bound often stops after a few curves.
-    time_levels: Option<Vec<OnceLock<TimeLevels>>>,
+    time_levels: Option<Vec<OnceLock<QueryLevels>>>,
 }
 
 impl<'a> Setup<'a> {
@@ -93,10 +103,47 @@ impl<'a> Setup<'a> {
     }
 
     /// The query's time levels of curve `curve`, built on first use, when the scan has them.
-    pub(super) fn levels(&self, curve: usize) -> Option<&TimeLevels> {
+    fn levels(&self, curve: usize) -> Option<&QueryLevels> {
         let values = &self.query.curves.get(curve)?.values;
         let cell = self.time_levels.as_ref()?.get(curve)?;
-        Some(cell.get_or_init(|| TimeLevels::new(values, self.band, self.options.cost)))
+        Some(cell.get_or_init(|| {
+            let (band, cost) = (self.band, self.options.cost);
+            let steps = self.stages.reads_table().then(|| self.index.first_pass());
+            steps
+                .and_then(|pass| LevelSteps::new(values, band, cost, pass.origin, pass.step))
+                .map_or_else(
+                    || QueryLevels::Values(TimeLevels::new(values, band, cost)),
+                    QueryLevels::Steps,
+                )
+        }))
+    }
+
+    /// The time-aware bound (SPEC §4) of candidate `c_index`'s curve `curve` (its values `v`),
+    /// leaving each row's term in `scratch`; None when the scan has no levels. In steps, from
+    /// the table's copy of the candidate's values (0 without one: it bounds nothing).
+    fn time_bound(
+        &self,
+        c_index: usize,
+        curve: usize,
+        v: &[f64],
+        scratch: &mut Vec<f64>,
+    ) -> Option<f64> {
+        Some(match self.levels(curve)? {
+            QueryLevels::Values(levels) => levels.bound(v, self.options.cost, scratch),
+            QueryLevels::Steps(levels) => {
+                let pass = self.index.first_pass();
+                let n = pass.length;
+                let at = (c_index * pass.curves + curve) * n;
+                match pass.values.get(at..at + n) {
+                    Some(steps) => levels.bound(steps, scratch),
+                    None => {
+                        scratch.clear();
+                        scratch.resize(v.len(), 0.0);
+                        0.0
+                    }
+                }
+            }
+        })
     }
 
     /// Whether a lower bound `bound` rules a candidate out against `threshold`: a k-nearest
@@ -221,10 +268,9 @@ impl<'a> Setup<'a> {
                 }
             }
             VisitBound::OnQuery => lb_keogh(&q.envelope, &c.values, cost, enough),
-            VisitBound::TimeAware => match self.levels(curve) {
-                Some(levels) => levels.bound(&c.values, cost, scratch),
-                None => 0.0,
-            },
+            VisitBound::TimeAware => self
+                .time_bound(c_index, curve, &c.values, scratch)
+                .unwrap_or(0.0),
             VisitBound::OnCandidate => lb_keogh(&c.envelope, &q.values, cost, enough),
         }
     }
@@ -245,6 +291,7 @@ impl<'a> Setup<'a> {
     /// `threshold`.
     pub(super) fn distance(
         &self,
+        c_index: usize,
         candidate: &MotionFeatures,
         threshold: f64,
         kept: Option<&VisitTerms>,
@@ -273,7 +320,7 @@ impl<'a> Setup<'a> {
         // (5-7% slower at 256 and 1024). The tails serve abandoning and pruning alike.
         let prune = cost.time_weight() > 0.0;
         let tails = if prune || threshold.is_finite() {
-            self.tails(candidate, kept)
+            self.tails(c_index, candidate, kept)
         } else {
             Vec::new()
         };
@@ -308,6 +355,7 @@ impl<'a> Setup<'a> {
     /// time-aware terms, which count each column's share of the time cost too.
     pub(super) fn tails(
         &self,
+        c_index: usize,
         candidate: &MotionFeatures,
         kept: Option<&VisitTerms>,
     ) -> Vec<(Vec<f64>, Vec<f64>)> {
@@ -323,16 +371,15 @@ impl<'a> Setup<'a> {
             .map(|(curve, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
                 keogh_terms(&q.values, &c.envelope, cost, &mut rows);
-                match self.levels(curve) {
-                    Some(levels) => {
-                        // The visit bounds' terms when they computed this curve's.
-                        let terms = match kept.and_then(|k| k.of(curve)) {
-                            Some(terms) => terms,
-                            None => {
-                                levels.bound(&c.values, cost, &mut scratch);
-                                &scratch
-                            }
-                        };
+                // The visit bounds' terms when they computed this curve's.
+                let terms = match kept.and_then(|k| k.of(curve)) {
+                    Some(terms) => Some(terms),
+                    None => self
+                        .time_bound(c_index, curve, &c.values, &mut scratch)
+                        .map(|_| scratch.as_slice()),
+                };
+                match terms {
+                    Some(terms) => {
                         cols.reserve(terms.len() + 1);
                         cols.extend_from_slice(terms);
                         cols.push(0.0);

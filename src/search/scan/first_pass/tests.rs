@@ -175,8 +175,8 @@ fn the_tails_from_the_visit_bounds_terms_equal_the_tails_computed_afresh() {
             "every curve's terms kept"
         );
         assert_eq!(
-            setup.tails(candidate, Some(&kept)),
-            setup.tails(candidate, None)
+            setup.tails(c, candidate, Some(&kept)),
+            setup.tails(c, candidate, None)
         );
     }
 }
@@ -229,4 +229,46 @@ fn the_rough_diagonals_are_the_diagonal_costs_within_a_step_a_sample() {
         assert!((r - exact).abs() <= room, "{slot}: {r} vs {exact}");
         assert!(exact > 100.0 * room, "{slot}: a test that could not tell");
     }
+}
+
+#[test]
+fn the_time_aware_bound_in_steps_stays_below_the_f64_one_row_by_row_within_a_step() {
+    use crate::search::bounds::{LevelSteps, TimeLevels};
+    let cost = CostMode::Paper;
+    for (seed, scale, shift) in [(11, 5.0, 0.0), (12, 3.0, -20.0), (13, 40.0, 900.0)] {
+        let (index, query) = index(seed, 70, scale, shift);
+        let pass = index.first_pass();
+        assert!(pass.step > 0.0);
+        let (m, r) = (index.params.length, index.params.band());
+        let (mut exact_rows, mut step_rows) = (Vec::new(), Vec::new());
+        let mut loss = 0.0f64;
+        for (k, q) in query.curves.iter().enumerate() {
+            let levels = TimeLevels::new(&q.values, r, cost);
+            let steps = LevelSteps::new(&q.values, r, cost, pass.origin, pass.step);
+            let Some(steps) = steps else {
+                panic!("finite curves with steps have levels in steps");
+            };
+            for c in 0..index.len() {
+                let at = (c * 3 + k) * m;
+                let exact = levels.bound(&index.motions[c].curves[k].values, cost, &mut exact_rows);
+                let below = steps.bound(&pass.values[at..at + m], &mut step_rows);
+                assert!(below <= exact, "{seed} {k} {c}: {below} > {exact}");
+                for (i, (&s, &e)) in step_rows.iter().zip(&exact_rows).enumerate() {
+                    // Below the exact row term, by at most about a step.
+                    assert!(s <= e, "{seed} {k} {c} row {i}: {s} > {e}");
+                    assert!(
+                        e - s <= 1.1 * pass.step + 1e-6 * e,
+                        "{seed} {k} {c} row {i}"
+                    );
+                }
+                loss = loss.max(exact - below);
+            }
+        }
+        assert!(loss > 0.0, "{seed}: the rounding costs something");
+    }
+    // Without the paper's cost, or without steps, there are none.
+    let q = [1.0, 2.0, 3.0];
+    assert!(LevelSteps::new(&q, 1, CostMode::Abs, 0.0, 0.25).is_none());
+    assert!(LevelSteps::new(&q, 1, cost, 0.0, 0.0).is_none());
+    assert!(LevelSteps::new(&[1.0, f64::NAN], 1, cost, 0.0, 0.25).is_none());
 }
