@@ -112,6 +112,9 @@ fn outside_sum<const SQUARED: bool>(v: &[f64], hi: &[f64], lo: &[f64]) -> f64 {
 }
 
 /// [`outside_cost`] that also leaves each sample's term in `terms` (resized to v's length).
+/// Compiled for the wider vector units too (the cascade's LB_Keogh on the candidate keeps its
+/// terms for the cDTW's tails).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
 pub(crate) fn outside_terms(
     v: &[f64],
     hi: &[f64],

@@ -453,17 +453,25 @@ impl Setup<'_> {
         if pass.step <= 0.0 || pass.curves != self.query.curves.len() {
             return None;
         }
-        let per_step = 1.0 / pass.step;
-        // Saturating casts: a value off the table's range (not one of the index's) only
-        // makes the choice rougher.
-        let query: Vec<u16> = self
-            .query
-            .curves
-            .iter()
-            .flat_map(|c| c.values.iter().take(n))
-            .map(|&x| ((x - pass.origin) * per_step) as u16)
-            .collect();
         let row = pass.curves * n;
+        let per_step = 1.0 / pass.step;
+        // An index motion's values are in the table; another query's are rounded down the
+        // same way (saturating casts: a value off the table's range only makes the choice
+        // rougher).
+        let stored = (self.index.motions)
+            .position_of(self.query, &self.options.exclude)
+            .and_then(|q| pass.values.get(q * row..(q + 1) * row));
+        let computed: Vec<u16>;
+        let query = match stored {
+            Some(values) => values,
+            None => {
+                computed = (self.query.curves.iter())
+                    .flat_map(|c| c.values.iter().take(n))
+                    .map(|&x| ((x - pass.origin) * per_step) as u16)
+                    .collect();
+                &computed
+            }
+        };
         let mut out = Vec::with_capacity(slots.len());
         for &slot in slots {
             let c = *candidates.get(slot)?;

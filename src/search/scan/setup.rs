@@ -7,7 +7,7 @@ use super::{QueryKind, ScanOptions};
 use crate::curve::Envelope;
 use crate::search::bounds::{
     LevelSteps, TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
-    outside,
+    outside, outside_terms,
 };
 use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
@@ -24,39 +24,62 @@ pub(super) enum QueryLevels {
 }
 
 /// What a candidate's visit bounds computed that its cDTW's tails read again: each curve's
-/// per-row terms of the time-aware bound ([`Setup::time_bound`]), when computed. One per
+/// per-row terms of the time-aware bound ([`Setup::time_bound`], the columns' tails) and of
+/// LB_Keogh with the envelope on the candidate (the rows' tails), when computed. One per
 /// thread, reused from candidate to candidate.
 #[derive(Debug, Default)]
 pub(super) struct VisitTerms {
-    time: Vec<Vec<f64>>,
+    time: Kept,
+    keogh: Kept,
+}
+
+/// One visit bound's per-row terms, by curve.
+#[derive(Debug, Default)]
+struct Kept {
+    terms: Vec<Vec<f64>>,
     have: Vec<bool>,
+}
+
+impl Kept {
+    fn clear(&mut self, curves: usize) {
+        self.have.clear();
+        self.have.resize(curves, false);
+        if self.terms.len() < curves {
+            self.terms.resize_with(curves, Vec::new);
+        }
+    }
+
+    /// Where curve `curve`'s row terms go, marked as computed.
+    fn slot(&mut self, curve: usize) -> Option<&mut Vec<f64>> {
+        *self.have.get_mut(curve)? = true;
+        self.terms.get_mut(curve)
+    }
+
+    fn of(&self, curve: usize) -> Option<&[f64]> {
+        self.have
+            .get(curve)
+            .copied()
+            .unwrap_or(false)
+            .then(|| self.terms.get(curve).map(Vec::as_slice))
+            .flatten()
+    }
 }
 
 impl VisitTerms {
     /// Forgets the last candidate's terms.
     fn clear(&mut self, curves: usize) {
-        self.have.clear();
-        self.have.resize(curves, false);
-        if self.time.len() < curves {
-            self.time.resize_with(curves, Vec::new);
-        }
+        self.time.clear(curves);
+        self.keogh.clear(curves);
     }
 
-    /// Where curve `curve`'s row terms go, marked as computed (the time-aware visit bound and
-    /// the tails read them under the same condition: the query has the curve's levels).
-    fn slot(&mut self, curve: usize) -> Option<&mut Vec<f64>> {
-        *self.have.get_mut(curve)? = true;
-        self.time.get_mut(curve)
-    }
-
-    /// Curve `curve`'s row terms, when the visit bounds computed them.
+    /// Curve `curve`'s time-aware row terms, when the visit bounds computed them.
     pub(super) fn of(&self, curve: usize) -> Option<&[f64]> {
-        self.have
-            .get(curve)
-            .copied()
-            .unwrap_or(false)
-            .then(|| self.time.get(curve).map(Vec::as_slice))
-            .flatten()
+        self.time.of(curve)
+    }
+
+    /// Curve `curve`'s LB_Keogh terms with the envelope on the candidate, when computed.
+    pub(super) fn rows_of(&self, curve: usize) -> Option<&[f64]> {
+        self.keogh.of(curve)
     }
 }
 
@@ -222,9 +245,11 @@ impl<'a> Setup<'a> {
                     continue;
                 }
                 let enough = *bound + (threshold - total) / w;
-                // The time-aware bound leaves its row terms in `keep`, for the tails.
+                // The time-aware bound and LB_Keogh on the candidate leave their row terms
+                // in `keep`, for the tails.
                 let terms = match stage {
-                    VisitBound::TimeAware => keep.slot(curve).unwrap_or(&mut scratch),
+                    VisitBound::TimeAware => keep.time.slot(curve).unwrap_or(&mut scratch),
+                    VisitBound::OnCandidate => keep.keogh.slot(curve).unwrap_or(&mut scratch),
                     _ => &mut scratch,
                 };
                 let b = self.visit_bound(stage, c_index, curve, c, enough, terms);
@@ -271,7 +296,12 @@ impl<'a> Setup<'a> {
             VisitBound::TimeAware => self
                 .time_bound(c_index, curve, &c.values, scratch)
                 .unwrap_or(0.0),
-            VisitBound::OnCandidate => lb_keogh(&c.envelope, &q.values, cost, enough),
+            // Every term, without stopping at `enough`: a candidate this bound does not rule
+            // out (most that reach it) has its cDTW's rows' tails from them.
+            VisitBound::OnCandidate => {
+                let e = &c.envelope;
+                outside_terms(&q.values, &e.upper, &e.lower, cost, scratch)
+            }
         }
     }
 
@@ -370,7 +400,14 @@ impl<'a> Setup<'a> {
             .enumerate()
             .map(|(curve, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
-                keogh_terms(&q.values, &c.envelope, cost, &mut rows);
+                match kept.and_then(|k| k.rows_of(curve)) {
+                    Some(terms) => {
+                        rows.reserve(terms.len() + 1);
+                        rows.extend_from_slice(terms);
+                        rows.push(0.0);
+                    }
+                    None => keogh_terms(&q.values, &c.envelope, cost, &mut rows),
+                }
                 // The visit bounds' terms when they computed this curve's.
                 let terms = match kept.and_then(|k| k.of(curve)) {
                     Some(terms) => Some(terms),

@@ -211,23 +211,29 @@ fn the_diagonal_cost_is_the_diagonal_paths_sum_and_bounds_the_distance_from_abov
 
 #[test]
 fn the_rough_diagonals_are_the_diagonal_costs_within_a_step_a_sample() {
-    let (index, query) = index(8, 45, 3.0, -20.0);
+    let (index, outside) = index(8, 45, 3.0, -20.0);
     let weights = [1.0, 0.5, 2.0];
-    let options = ScanOptions::default();
-    let setup = Setup::new(&index, &query, &options, weights.to_vec());
     let pass = index.first_pass();
     let candidates: Vec<usize> = (0..index.len()).collect();
     let slots = [0, 7, 3, 39];
-    let rough = setup
-        .rough_diagonals(pass, &candidates, &slots)
-        .unwrap_or_default();
-    assert_eq!(rough.len(), slots.len());
-    // Each sample's |q - c| in steps is off by less than a step (both rounded down).
-    let room = weights.iter().sum::<f64>() * 45.0 * pass.step;
-    for (&slot, r) in slots.iter().zip(rough) {
-        let exact = setup.diagonal_cost(&index.motions[slot]);
-        assert!((r - exact).abs() <= room, "{slot}: {r} vs {exact}");
-        assert!(exact > 100.0 * room, "{slot}: a test that could not tell");
+    // A query from outside the index, and one of its motions (its values read from the table).
+    for (query, exclude) in [(&outside, vec![]), (&index.motions[5], vec![5])] {
+        let options = ScanOptions {
+            exclude,
+            ..ScanOptions::default()
+        };
+        let setup = Setup::new(&index, query, &options, weights.to_vec());
+        let rough = setup
+            .rough_diagonals(pass, &candidates, &slots)
+            .unwrap_or_default();
+        assert_eq!(rough.len(), slots.len());
+        // Each sample's |q - c| in steps is off by less than a step (both rounded down).
+        let room = weights.iter().sum::<f64>() * 45.0 * pass.step;
+        for (&slot, r) in slots.iter().zip(rough) {
+            let exact = setup.diagonal_cost(&index.motions[slot]);
+            assert!((r - exact).abs() <= room, "{slot}: {r} vs {exact}");
+            assert!(exact > 100.0 * room, "{slot}: a test that could not tell");
+        }
     }
 }
 
