@@ -237,9 +237,10 @@ proptest! {
             prop_assert!(on_query <= exact * (1.0 + 1e-12) + 1e-300, "{on_query} > {exact}");
             prop_assert!(on_query + 2.0 * pass.step * a.len() as f64 * if cost == CostMode::Squared { 1.0 + exact.sqrt() * 2.0 } else { 1.0 } >= exact, "{on_query} << {exact}");
             // Finer segments bound at least as tightly, up to the steps' rounding (which a
-            // squared cost multiplies by twice the distance).
+            // squared cost multiplies by twice the distance) and the f32 sums' (relative:
+            // what their rounding allowance takes back, 2^-18, and what they round, less).
             let rounding = 2.0 * pass.step * a.len() as f64;
-            let slack = if cost == CostMode::Squared { rounding * (1.0 + 2.0 * bounds[1].sqrt()) } else { rounding };
+            let slack = 1e-5 * bounds[1] + if cost == CostMode::Squared { rounding * (1.0 + 2.0 * bounds[1].sqrt()) } else { rounding };
             prop_assert!(bounds[0] + slack >= bounds[1], "{bounds:?}");
         }
     }

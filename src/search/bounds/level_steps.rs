@@ -38,7 +38,7 @@ pub struct LevelSteps {
 /// can take back (2^-24 |x| in the normal range, less below it), and kept finite so that
 /// an overflow rounds the right way.
 #[inline(always)]
-fn outwards(x: f64, e: f64, up: bool) -> f32 {
+pub(crate) fn outwards(x: f64, e: f64, up: bool) -> f32 {
     let room = e + x.abs() * (1.0 / (1u64 << 22) as f64) + 1e-3;
     if up {
         ((x + room) as f32).max(f32::MIN)

@@ -1,25 +1,37 @@
 //! LB_Keogh over segment means (beyond the paper; a lower bound by SPEC §4): the first pass's
 //! ordering bound, from the first-pass table's means in u16 steps.
 
-use super::{positive, sum8};
+use super::level_steps::outwards;
 use crate::curve::envelope::Envelope;
 use crate::search::params::CostMode;
 
 /// A curve and an envelope as means over segments of a few samples, in the steps of a
-/// quantised table (value = origin + step * t), for [`lb_segment_means`]: the query's side, in
-/// f64, built once per query.
+/// quantised table (value = origin + step * t), for [`lb_segment_means`]: the query's side,
+/// built once per query, in f32 rounded outwards (the bound's arithmetic is f32 too: eight
+/// terms a vector where f64 took four; see [`lb_segment_means`] for why it stays a bound).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SegmentMeans {
     /// Samples in each segment.
-    pub len: Vec<f64>,
+    pub len: Vec<f32>,
     /// The mean, as an interval that holds it whatever the rounding: [low, high].
-    pub mean_low: Vec<f64>,
-    pub mean_high: Vec<f64>,
+    pub mean_low: Vec<f32>,
+    pub mean_high: Vec<f32>,
     /// The envelope's means, rounded outwards.
-    pub upper: Vec<f64>,
-    pub lower: Vec<f64>,
+    pub upper: Vec<f32>,
+    pub lower: Vec<f32>,
     pub step: f64,
 }
+
+/// Room above a mean stored rounded down in a table: the table rounds past the rounding
+/// error of the mean and of the conversion (under 0.01 of a step at the magnitudes it takes),
+/// so the mean lies below stored + 1 + that. 1 + 2^-4, exact in f32 above any u16.
+const ABOVE: f32 = 1.0625;
+
+/// What the f32 sums can round up, taken back from a bound: each term's at most three
+/// operations and a sum's at most 20 additions of non-negative numbers (eight partial sums
+/// of at most 64 terms, then their sum) each round up by a factor of at most 1 + 2^-24, the
+/// final f64 products by less; 1 - 2^-18 takes back more than (1 + 2^-24)^24.
+const SHRINK: f64 = 1.0 - 1.0 / (1u64 << 18) as f64;
 
 /// How far a mean of values near `x`, computed in f64 and taken to steps above `origin`
 /// (`per_step` steps per unit), can be from the exact one, in steps.
@@ -63,23 +75,23 @@ impl SegmentMeans {
     }
 
     pub fn new(values: &[f64], envelope: &Envelope, width: usize, origin: f64, step: f64) -> Self {
-        // In steps, moved by `side` times the rounding error.
-        let steps = |means: &[f64], side: f64| -> Vec<f64> {
+        // In steps, past the rounding error, then to f32 outwards (`up` or down).
+        let steps = |means: &[f64], up: bool| -> Vec<f32> {
             means
                 .iter()
-                .map(|&x| (x - origin) / step + side * steps_error(x, origin, 1.0 / step))
+                .map(|&x| outwards((x - origin) / step, steps_error(x, origin, 1.0 / step), up))
                 .collect()
         };
         let means = segment_means(values, width);
         Self {
             len: values
                 .chunks(width.max(1))
-                .map(|c| c.len() as f64)
+                .map(|c| c.len() as f32)
                 .collect(),
-            mean_low: steps(&means, -1.0),
-            mean_high: steps(&means, 1.0),
-            upper: steps(&segment_means(&envelope.upper, width), 1.0),
-            lower: steps(&segment_means(&envelope.lower, width), -1.0),
+            mean_low: steps(&means, false),
+            mean_high: steps(&means, true),
+            upper: steps(&segment_means(&envelope.upper, width), true),
+            lower: steps(&segment_means(&envelope.lower, width), false),
             step,
         }
     }
@@ -104,15 +116,12 @@ impl SegmentMeans {
             .min(upper.len())
             .min(lower.len());
         Self {
-            len: (0..n).map(|k| width.min(m - k * width) as f64).collect(),
-            mean_low: mean[..n].iter().map(|&t| f64::from(t)).collect(),
+            len: (0..n).map(|k| width.min(m - k * width) as f32).collect(),
+            mean_low: mean[..n].iter().map(|&t| f32::from(t)).collect(),
             // As the candidate's side reads a stored mean ([`candidate_term`]).
-            mean_high: mean[..n]
-                .iter()
-                .map(|&t| f64::from(t) + 1.0 + 1e-5)
-                .collect(),
-            upper: upper[..n].iter().map(|&t| f64::from(t)).collect(),
-            lower: lower[..n].iter().map(|&t| f64::from(t)).collect(),
+            mean_high: mean[..n].iter().map(|&t| f32::from(t) + ABOVE).collect(),
+            upper: upper[..n].iter().map(|&t| f32::from(t)).collect(),
+            lower: lower[..n].iter().map(|&t| f32::from(t)).collect(),
             step,
         }
     }
@@ -124,7 +133,10 @@ impl SegmentMeans {
 /// sum d_i^2 >= (sum d_i)^2 / n). Both ways: the candidate's means (`mean`, in steps rounded
 /// down, so the true mean lies within one step above) against the query's envelope, and the
 /// query's means against the candidate's envelope means (`upper` rounded up, `lower` down);
-/// the larger of the two. Costs about as much as LB_Keogh over m / width samples.
+/// the larger of the two. Costs about as much as LB_Keogh over m / width samples. In f32:
+/// every query value is rounded outwards and every stored one is exact, so each term's
+/// operands bound the exact ones; the f32 operations on them round up by less than
+/// [`SHRINK`] takes back.
 pub fn lb_segment_means(
     query: &SegmentMeans,
     mean: &[u16],
@@ -147,28 +159,53 @@ pub fn lb_segment_means(
     } else {
         segment_sums::<false>(query, &mean[..n], &upper[..n], &lower[..n])
     };
-    let scale = if cost == CostMode::Squared {
-        query.step * query.step
-    } else {
-        query.step
-    };
-    eq.max(ec) * scale
+    eq.max(ec) * scale(query.step, cost)
+}
+
+/// From a sum in steps to the curve's units, less what the f32 sums may have rounded up
+/// ([`SHRINK`]).
+fn scale(step: f64, cost: CostMode) -> f64 {
+    SHRINK
+        * if cost == CostMode::Squared {
+            step * step
+        } else {
+            step
+        }
 }
 
 /// One segment's distance, in steps, of the candidate's mean (stored rounded down: `down`)
 /// from the query's envelope means [`ql`, `qu`].
 #[inline(always)]
-fn candidate_term(down: f64, qu: f64, ql: f64) -> f64 {
+fn candidate_term(down: f32, qu: f32, ql: f32) -> f32 {
     // Within one step above the stored one, with room for the margins of its rounding.
-    let up = down + 1.0 + 1e-5;
+    let up = down + ABOVE;
     positive(down - qu) + positive(ql - up)
 }
 
 /// One segment's distance, in steps, of the query's mean [`low`, `high`] from the
 /// candidate's envelope means [`lower`, `upper`].
 #[inline(always)]
-fn query_term(low: f64, high: f64, upper: f64, lower: f64) -> f64 {
+fn query_term(low: f32, high: f32, upper: f32, lower: f32) -> f32 {
     positive(low - upper) + positive(lower - high)
+}
+
+#[inline(always)]
+fn positive(x: f32) -> f32 {
+    if x > 0.0 { x } else { 0.0 }
+}
+
+/// The sum of `terms` in eight partial sums (the additions do not wait on each other).
+#[inline(always)]
+fn sum8(terms: &[f32]) -> f32 {
+    let mut partial = [0.0f32; 8];
+    let chunks = terms.chunks_exact(8);
+    let rest: f32 = chunks.remainder().iter().sum();
+    for chunk in chunks {
+        for (p, x) in partial.iter_mut().zip(chunk) {
+            *p += x;
+        }
+    }
+    partial.iter().sum::<f32>() + rest
 }
 
 /// The two sums of [`lb_segment_means`] in steps.
@@ -198,12 +235,8 @@ pub fn lb_segment_means_curves(
     cost: CostMode,
     out: &mut [f64],
 ) {
-    let scale = if cost == CostMode::Squared {
-        query.step * query.step
-    } else {
-        query.step
-    };
-    let mut run = |terms: &mut [[f64; TERMS]; 2]| {
+    let scale = scale(query.step, cost);
+    let mut run = |terms: &mut [[f32; TERMS]; 2]| {
         if cost == CostMode::Squared {
             curves_sums::<true>(query, (mean, upper, lower), per_curve, scale, out, terms);
         } else {
@@ -222,7 +255,7 @@ pub fn lb_segment_means_curves(
 const TERMS: usize = 256;
 
 thread_local! {
-    static TERMS_BUFFERS: std::cell::RefCell<[[f64; TERMS]; 2]> =
+    static TERMS_BUFFERS: std::cell::RefCell<[[f32; TERMS]; 2]> =
         const { std::cell::RefCell::new([[0.0; TERMS]; 2]) };
 }
 
@@ -237,7 +270,7 @@ fn curves_sums<const SQUARED: bool>(
     per_curve: usize,
     scale: f64,
     out: &mut [f64],
-    [ta, tb]: &mut [[f64; TERMS]; 2],
+    [ta, tb]: &mut [[f32; TERMS]; 2],
 ) {
     // Curves a few at a time: every term of theirs into a buffer by element-wise loops, then
     // each curve's sums as `sums_of` takes them (so the bounds are the same bit for bit).
@@ -274,7 +307,7 @@ fn curves_sums<const SQUARED: bool>(
             .zip(query.upper[at.clone()].iter().zip(&query.lower[at.clone()]))
             .zip(&mean[at.clone()])
         {
-            let a = candidate_term(f64::from(down), qu, ql);
+            let a = candidate_term(f32::from(down), qu, ql);
             *t = w * if SQUARED { a * a } else { a };
         }
         for (((t, &w), (&low, &high)), (&upper, &lower)) in tb
@@ -287,7 +320,7 @@ fn curves_sums<const SQUARED: bool>(
             )
             .zip(upper[at.clone()].iter().zip(&lower[at]))
         {
-            let b = query_term(low, high, f64::from(upper), f64::from(lower));
+            let b = query_term(low, high, f32::from(upper), f32::from(lower));
             *t = w * if SQUARED { b * b } else { b };
         }
         for ((o, a), b) in out[first..first + count]
@@ -297,7 +330,7 @@ fn curves_sums<const SQUARED: bool>(
         {
             // As sums_of adds its chunk of at most 64 terms.
             let (eq, ec) = (sum8(a), sum8(b));
-            *o = if eq > ec { eq } else { ec } * scale;
+            *o = f64::from(if eq > ec { eq } else { ec }) * scale;
         }
     }
 }
@@ -327,8 +360,8 @@ fn sums_of<const SQUARED: bool>(
         &query.lower[at.clone()],
     );
     let (low, high) = (&query.mean_low[at.clone()], &query.mean_high[at]);
-    let (mut eq, mut ec) = (0.0, 0.0);
-    let mut terms = [0.0f64; CHUNK];
+    let (mut eq, mut ec) = (0.0f64, 0.0f64);
+    let mut terms = [0.0f32; CHUNK];
     for start in (0..n).step_by(CHUNK) {
         let at = start..(start + CHUNK).min(n);
         let t = &mut terms[..at.len()];
@@ -339,20 +372,20 @@ fn sums_of<const SQUARED: bool>(
             .zip(qu[at.clone()].iter().zip(&ql[at.clone()]))
             .zip(&mean[at.clone()])
         {
-            let a = candidate_term(f64::from(down), qu, ql);
+            let a = candidate_term(f32::from(down), qu, ql);
             *t = w * if SQUARED { a * a } else { a };
         }
-        eq += sum8(t);
+        eq += f64::from(sum8(t));
         for (((t, &w), (&low, &high)), (&upper, &lower)) in t
             .iter_mut()
             .zip(w)
             .zip(low[at.clone()].iter().zip(&high[at.clone()]))
             .zip(upper[at.clone()].iter().zip(&lower[at]))
         {
-            let b = query_term(low, high, f64::from(upper), f64::from(lower));
+            let b = query_term(low, high, f32::from(upper), f32::from(lower));
             *t = w * if SQUARED { b * b } else { b };
         }
-        ec += sum8(t);
+        ec += f64::from(sum8(t));
     }
     (eq, ec)
 }
@@ -366,14 +399,14 @@ mod tests {
 
     /// A query's means and a candidate's table row of `segments` segments, drawn at random.
     fn draw(rng: &mut SplitMix64, segments: usize) -> (SegmentMeans, [Vec<u16>; 3]) {
-        let values = |rng: &mut SplitMix64| -> Vec<f64> {
+        let values = |rng: &mut SplitMix64| -> Vec<f32> {
             (0..segments)
-                .map(|_| rng.below(60_000) as f64 / 7.0)
+                .map(|_| rng.below(60_000) as f32 / 7.0)
                 .collect()
         };
         let (mean_low, upper, lower) = (values(rng), values(rng), values(rng));
         let query = SegmentMeans {
-            len: (0..segments).map(|s| (1 + s % 4) as f64).collect(),
+            len: (0..segments).map(|s| (1 + s % 4) as f32).collect(),
             mean_high: mean_low.iter().map(|x| x + 0.5).collect(),
             mean_low,
             upper: upper.iter().zip(&lower).map(|(u, l)| u.max(*l)).collect(),
@@ -394,8 +427,9 @@ mod tests {
 
     #[test]
     fn lb_segment_means_is_its_sum_over_segments_in_chunks_and_tails() {
-        // The vectorised sums against the formula, segment by segment: counts of segments
-        // below, at and past the chunks of eight and of sixty-four.
+        // The vectorised f32 sums against the formula in f64, segment by segment: never above
+        // it, and within its rounding allowance below; counts of segments below, at and past
+        // the chunks of eight and of sixty-four.
         let mut rng = SplitMix64::new(11);
         for segments in [1, 7, 8, 9, 63, 64, 65, 130] {
             let (query, [mean, t_upper, t_lower]) = draw(&mut rng, segments);
@@ -403,17 +437,18 @@ mod tests {
                 let (mut eq, mut ec) = (0.0, 0.0);
                 for s in 0..segments {
                     let down = f64::from(mean[s]);
-                    let a = (down - query.upper[s]).max(0.0)
-                        + (query.lower[s] - (down + 1.0 + 1e-5)).max(0.0);
-                    let b = (query.mean_low[s] - f64::from(t_upper[s])).max(0.0)
-                        + (f64::from(t_lower[s]) - query.mean_high[s]).max(0.0);
+                    let q = |v: &[f32]| f64::from(v[s]);
+                    let a = (down - q(&query.upper)).max(0.0)
+                        + (q(&query.lower) - (down + 1.0625)).max(0.0);
+                    let b = (q(&query.mean_low) - f64::from(t_upper[s])).max(0.0)
+                        + (f64::from(t_lower[s]) - q(&query.mean_high)).max(0.0);
                     let (a, b) = if cost == CostMode::Squared {
                         (a * a, b * b)
                     } else {
                         (a, b)
                     };
-                    eq += query.len[s] * a;
-                    ec += query.len[s] * b;
+                    eq += f64::from(query.len[s]) * a;
+                    ec += f64::from(query.len[s]) * b;
                 }
                 let scale = if cost == CostMode::Squared {
                     0.0625
@@ -423,7 +458,7 @@ mod tests {
                 let expected = eq.max(ec) * scale;
                 let got = lb_segment_means(&query, &mean, &t_upper, &t_lower, cost);
                 assert!(
-                    (got - expected).abs() <= 1e-12 * expected.max(1.0),
+                    got <= expected && got >= expected * (1.0 - 1e-5),
                     "{segments} segments, {cost:?}: {got} against {expected}"
                 );
                 assert!(expected > 0.0, "the draw bounds something");

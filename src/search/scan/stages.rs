@@ -287,14 +287,16 @@ mod tests {
                 assert_eq!(s.len, f.len);
                 assert_eq!(s.step, f.step);
                 for i in 0..f.len.len() {
+                    // Both hold the mean (the computed ones are f32 rounded outwards, by up
+                    // to 0.02 of a step at these magnitudes); the stored ones at most a step
+                    // (and the room above a stored mean) wider.
+                    let near = 0.02;
                     let (low, high) = (s.mean_low[i], s.mean_high[i]);
-                    assert!(
-                        low <= f.mean_low[i] && f.mean_low[i] - low <= 1.0,
-                        "{c} {i}"
-                    );
-                    assert!(high >= f.mean_high[i] && high - f.mean_high[i] <= 1.0 + 1e-4);
-                    assert!(s.upper[i] >= f.upper[i] && s.upper[i] - f.upper[i] <= 1.0);
-                    assert!(s.lower[i] <= f.lower[i] && f.lower[i] - s.lower[i] <= 1.0);
+                    let (f_low, f_high) = (f.mean_low[i], f.mean_high[i]);
+                    assert!(low <= f_low + near && f_low - low <= 1.0 + near, "{c} {i}");
+                    assert!(high >= f_high - near && high - f_high <= 1.0625 + near);
+                    assert!(s.upper[i] >= f.upper[i] - near && s.upper[i] - f.upper[i] <= 1.0);
+                    assert!(s.lower[i] <= f.lower[i] + near && f.lower[i] - s.lower[i] <= 1.0);
                 }
             }
         }
