@@ -132,16 +132,19 @@ pub(crate) fn outside_terms(
 
 /// The sum of `terms` in eight partial sums (the additions do not wait on each other).
 #[inline(always)]
-pub(crate) fn sum8(terms: &[f64]) -> f64 {
-    let mut partial = [0.0f64; 8];
+pub(crate) fn sum8<T>(terms: &[T]) -> T
+where
+    T: Copy + Default + std::ops::AddAssign + std::ops::Add<Output = T> + std::iter::Sum,
+{
+    let mut partial = [T::default(); 8];
     let chunks = terms.chunks_exact(8);
-    let rest: f64 = chunks.remainder().iter().sum();
+    let rest: T = chunks.remainder().iter().copied().sum();
     for chunk in chunks {
-        for (p, x) in partial.iter_mut().zip(chunk) {
+        for (p, &x) in partial.iter_mut().zip(chunk) {
             *p += x;
         }
     }
-    partial.iter().sum::<f64>() + rest
+    partial.iter().copied().sum::<T>() + rest
 }
 
 #[inline(always)]

@@ -4,6 +4,7 @@
 //! vector holds sixteen rows where it held eight. Every rounding goes the bound's way, so
 //! each row's term stays at most the f64 bound's (the argument is at [`LevelSteps::bound`]).
 
+use super::levels::level_starts;
 use super::{steps_error, sum8};
 use crate::curve::envelope::{Envelope, widen_into};
 use crate::search::params::CostMode;
@@ -57,12 +58,7 @@ impl LevelSteps {
             return None;
         }
         let per_step = 1.0 / step;
-        let mut starts = vec![0usize];
-        let mut k = 1;
-        while k <= r {
-            starts.push(k);
-            k *= 2;
-        }
+        let starts = level_starts(r);
         let m = q.len();
         let levels = starts.len();
         let in_steps = |x: f64, up: bool| {

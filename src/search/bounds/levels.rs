@@ -55,15 +55,21 @@ pub struct TimeLevels {
     time_weight: f64,
 }
 
+/// The first offset k_l of each level for band radius `r`: 0, 1, 2, 4, ... up to `r`.
+pub(super) fn level_starts(r: usize) -> Vec<usize> {
+    let mut starts = vec![0usize];
+    let mut k = 1;
+    while k <= r {
+        starts.push(k);
+        k *= 2;
+    }
+    starts
+}
+
 impl TimeLevels {
     /// The levels of curve `q` for band radius `r`.
     pub fn new(q: &[f64], r: usize, cost: CostMode) -> Self {
-        let mut starts = vec![0usize];
-        let mut k = 1;
-        while k <= r {
-            starts.push(k);
-            k *= 2;
-        }
+        let starts = level_starts(r);
         let m = q.len();
         let levels = starts.len();
         let (mut upper, mut lower) = (vec![0.0; levels * m], vec![0.0; levels * m]);

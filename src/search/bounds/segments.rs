@@ -2,6 +2,7 @@
 //! ordering bound, from the first-pass table's means in u16 steps.
 
 use super::level_steps::outwards;
+use super::sum8;
 use crate::curve::envelope::Envelope;
 use crate::search::params::CostMode;
 
@@ -192,20 +193,6 @@ fn query_term(low: f32, high: f32, upper: f32, lower: f32) -> f32 {
 #[inline(always)]
 fn positive(x: f32) -> f32 {
     if x > 0.0 { x } else { 0.0 }
-}
-
-/// The sum of `terms` in eight partial sums (the additions do not wait on each other).
-#[inline(always)]
-fn sum8(terms: &[f32]) -> f32 {
-    let mut partial = [0.0f32; 8];
-    let chunks = terms.chunks_exact(8);
-    let rest: f32 = chunks.remainder().iter().sum();
-    for chunk in chunks {
-        for (p, x) in partial.iter_mut().zip(chunk) {
-            *p += x;
-        }
-    }
-    partial.iter().sum::<f32>() + rest
 }
 
 /// The two sums of [`lb_segment_means`] in steps.
