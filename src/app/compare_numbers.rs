@@ -320,8 +320,9 @@ fn notes(ui: &mut Ui, comparison: &Comparison, results: &Results, scan: &ScanBou
                 format!(
                     "{whose} ({name}) is {:.1} {unit}; the “scan bound” total below is \
                      {total:.1} {unit}: the search stops a bound once it rules the motion out, \
-                     its first pass rounds values outwards, and a motion it settled early keeps \
-                     that first, coarser bound.",
+                     takes its bounds over the first-pass table's values rounded outwards (a \
+                     little lower), and a motion it settled early keeps that first, coarser \
+                     bound.",
                     o.lower_bound
                 )
             };
