@@ -190,7 +190,8 @@ pub fn lb_keogh_steps(values: &[u16], envelope: &EnvelopeSteps, cost: CostMode) 
     let mut acc = [0.0f64; 8];
     let term = |x: u16, hi: f64, lo: f64| {
         let down = f64::from(x);
-        let d = positive(down - hi) + positive(lo - (down + 1.0 + 1e-5));
+        // Room above a stored value as the table's rounding needs (see `level_steps::ABOVE`).
+        let d = positive(down - hi) + positive(lo - (down + 1.0625));
         if squared { d * d } else { d }
     };
     let (vc, hc, lc) = (v.chunks_exact(8), hi.chunks_exact(8), lo.chunks_exact(8));

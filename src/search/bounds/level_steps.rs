@@ -36,16 +36,41 @@ pub struct LevelSteps {
 /// `x` (in steps, off by at most `e` from the exact value) as an f32 at least the exact value
 /// (`up`) or at most it, without a branch (this runs on every sample of the query's curves):
 /// moved outwards by |x| 2^-22 + 10^-3 first, more than the conversion to the nearest f32
-/// can take back (2^-24 |x| in the normal range, less below it), and kept finite so that
-/// an overflow rounds the right way.
+/// can take back (2^-24 |x| in the normal range, less below it); a NaN goes to the side that
+/// bounds nothing (infinity up, minus infinity down), an overflow to the finite limit.
 #[inline(always)]
 pub(crate) fn outwards(x: f64, e: f64, up: bool) -> f32 {
     let room = e + x.abs() * (1.0 / (1u64 << 22) as f64) + 1e-3;
+    // An overflow is kept finite so that it rounds the right way (a value below f32::MIN
+    // rounded up is f32::MIN, not minus infinity).
     if up {
-        ((x + room) as f32).max(f32::MIN)
+        let f = (x + room) as f32;
+        if f.is_nan() {
+            f32::INFINITY
+        } else {
+            f.max(f32::MIN)
+        }
     } else {
-        ((x - room) as f32).min(f32::MAX)
+        let f = (x - room) as f32;
+        if f.is_nan() {
+            f32::NEG_INFINITY
+        } else {
+            f.min(f32::MAX)
+        }
     }
+}
+
+/// The query's values in steps are kept within this far outside the table's [0, 65536): a
+/// stored value lies in [0, 65536 + 1.0625], so a query value past the limit is on the same
+/// side of every stored one as its limit, and moving it to the limit only lowers the terms
+/// (`v - q` or `q - v`, each counted when positive): the bound stays a bound, and no f32 term
+/// or sum overflows (a term at most about 2^21, squared 2^42, times a segment's samples).
+pub(crate) const REACH: f32 = 1_048_576.0;
+
+/// `q` within [`REACH`] of the table's steps (see there).
+#[inline(always)]
+pub(crate) fn within_reach(q: f32) -> f32 {
+    q.clamp(-REACH, 65_536.0 + REACH)
 }
 
 impl LevelSteps {
@@ -54,19 +79,17 @@ impl LevelSteps {
     /// `q` is finite (then [`super::TimeLevels`] serves).
     pub fn new(q: &[f64], r: usize, cost: CostMode, origin: f64, step: f64) -> Option<Self> {
         let finite = q.iter().fold(true, |all, x| all & x.is_finite());
-        if cost != CostMode::Paper || !(step > 0.0 && step.is_finite()) || !finite {
+        let per_step = 1.0 / step;
+        let steps = step > 0.0 && step.is_finite() && per_step.is_finite();
+        if cost != CostMode::Paper || !steps || !finite {
             return None;
         }
-        let per_step = 1.0 / step;
         let starts = level_starts(r);
         let m = q.len();
         let levels = starts.len();
         let in_steps = |x: f64, up: bool| {
-            outwards(
-                (x - origin) * per_step,
-                steps_error(x, origin, per_step),
-                up,
-            )
+            let e = steps_error(x, origin, per_step);
+            within_reach(outwards((x - origin) * per_step, e, up))
         };
         let (mut upper, mut lower) = (Vec::with_capacity(levels * m), Vec::new());
         upper.extend(q.iter().map(|&x| in_steps(x, true)));
@@ -99,7 +122,8 @@ impl LevelSteps {
             lower,
             times: starts
                 .iter()
-                .map(|&k| outwards(wt * k as f64 * per_step, 0.0, false).max(0.0))
+                // At most REACH: lowering a time only lowers the terms, and keeps them finite.
+                .map(|&k| outwards(wt * k as f64 * per_step, 0.0, false).clamp(0.0, REACH))
                 .collect(),
             scale: step * SHRINK,
         })

@@ -1,7 +1,7 @@
 //! LB_Keogh over segment means (beyond the paper; a lower bound by SPEC §4): the first pass's
 //! ordering bound, from the first-pass table's means in u16 steps.
 
-use super::level_steps::outwards;
+use super::level_steps::{outwards, within_reach};
 use super::sum8;
 use crate::curve::envelope::Envelope;
 use crate::search::params::CostMode;
@@ -28,10 +28,13 @@ pub struct SegmentMeans {
 /// so the mean lies below stored + 1 + that. 1 + 2^-4, exact in f32 above any u16.
 const ABOVE: f32 = 1.0625;
 
-/// What the f32 sums can round up, taken back from a bound: each term's at most three
-/// operations and a sum's at most 20 additions of non-negative numbers (eight partial sums
-/// of at most 64 terms, then their sum) each round up by a factor of at most 1 + 2^-24, the
-/// final f64 products by less; 1 - 2^-18 takes back more than (1 + 2^-24)^24.
+/// What the f32 sums can round up, taken back from a bound: a term's operations (the
+/// difference, counted twice when squared, and the product by the segment's samples) and a
+/// sum's additions of non-negative numbers (at most 15 on any term's way: eight partial sums,
+/// then their sum and the rest's) each round up by a factor of at most 1 + 2^-24, 19 in all,
+/// the final f64 products and sums by far less; 1 - 2^-18 takes back more than
+/// (1 + 2^-24)^24. The query's values are kept within reach of the table's
+/// ([`within_reach`]), so nothing overflows.
 const SHRINK: f64 = 1.0 - 1.0 / (1u64 << 18) as f64;
 
 /// How far a mean of values near `x`, computed in f64 and taken to steps above `origin`
@@ -80,7 +83,10 @@ impl SegmentMeans {
         let steps = |means: &[f64], up: bool| -> Vec<f32> {
             means
                 .iter()
-                .map(|&x| outwards((x - origin) / step, steps_error(x, origin, 1.0 / step), up))
+                .map(|&x| {
+                    let e = steps_error(x, origin, 1.0 / step);
+                    within_reach(outwards((x - origin) / step, e, up))
+                })
                 .collect()
         };
         let means = segment_means(values, width);
@@ -451,6 +457,34 @@ mod tests {
                 assert!(expected > 0.0, "the draw bounds something");
             }
         }
+    }
+
+    #[test]
+    fn a_nan_or_a_far_query_bounds_nothing_above_the_exact_value() {
+        // A NaN's intervals bound nothing (once they were inverted: an infinite bound).
+        let nan = [f64::NAN; 8];
+        let means = SegmentMeans::new(&nan, &Envelope::new(&nan, 1), 4, 0.0, 1.0);
+        let row = (
+            [5u16, 7].as_slice(),
+            [9u16, 9].as_slice(),
+            [1u16, 2].as_slice(),
+        );
+        for cost in COSTS {
+            assert_eq!(lb_segment_means(&means, row.0, row.1, row.2, cost), 0.0);
+        }
+        // A query far past the table's steps: finite (f32 would overflow), and below the
+        // exact terms, which here are each sample's distance to the far value.
+        let far = [1e30; 8];
+        let means = SegmentMeans::new(&far, &Envelope::new(&far, 1), 4, 0.0, 1.0 / 1024.0);
+        for cost in COSTS {
+            let b = lb_segment_means(&means, row.0, row.1, row.2, cost);
+            let exact = 8.0 * cost.value_cost(1e30);
+            assert!(b.is_finite() && b > 0.0 && b <= exact, "{cost:?}: {b}");
+        }
+        assert_eq!(super::outwards(f64::NAN, 0.0, true), f32::INFINITY);
+        assert_eq!(super::outwards(f64::NAN, 0.0, false), f32::NEG_INFINITY);
+        assert!(f64::from(super::outwards(-1e300, 0.0, true)) >= -1e300);
+        assert!(f64::from(super::outwards(1e300, 0.0, false)) <= 1e300);
     }
 
     #[test]

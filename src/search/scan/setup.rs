@@ -157,7 +157,8 @@ impl<'a> Setup<'a> {
                 let pass = self.index.first_pass();
                 let n = pass.length;
                 let at = (c_index * pass.curves + curve) * n;
-                match pass.values.get(at..at + n) {
+                // A curve of another length has no values in the table (they stay 0).
+                match pass.values.get(at..at + n).filter(|_| v.len() == n) {
                     Some(steps) => levels.bound(steps, scratch),
                     None => {
                         scratch.clear();

@@ -50,7 +50,8 @@ pub(super) enum VisitBound {
     /// table's steps cannot hold the values).
     OnQuery,
     /// The levelled time-aware bound (SPEC §4, [`crate::search::bounds::TimeLevels`]),
-    /// O(m log r), never below LB_Keogh on the query.
+    /// O(m log r), never below LB_Keogh on the query (in the table's steps,
+    /// [`crate::search::bounds::LevelSteps`], up to about a step a row below it).
     TimeAware,
     /// LB_Keogh with the envelope on the candidate: its envelopes are read only for the
     /// candidates that survive the others.
@@ -85,7 +86,8 @@ impl Stages {
                 // With a time cost the time-aware bound, alone before LB_Keogh on the candidate:
                 // it settles most of the candidates the first pass leaves and costs no read of
                 // the candidate's envelopes (docs/results.md §5); it is never below LB_Keogh on
-                // the query, so that bound first pruned no candidate it would not (the same
+                // the query (in f64; in steps up to a step a row), so that bound first pruned
+                // no candidate it would not (the same
                 // counts on the clip and §9 sets, docs/results.md §4, sixth sitting) and only
                 // cost its time.
                 let mut visit = Vec::new();

@@ -272,9 +272,25 @@ fn the_time_aware_bound_in_steps_stays_below_the_f64_one_row_by_row_within_a_ste
         }
         assert!(loss > 0.0, "{seed}: the rounding costs something");
     }
+    // A query far past the table's steps: finite, and below the f64 bound of the values the
+    // steps stand for.
+    let step = 1.0 / 1024.0;
+    let far = [1e30; 10];
+    let Some(steps) = LevelSteps::new(&far, 2, cost, 0.0, step) else {
+        panic!("a finite far query has levels in steps");
+    };
+    let stored: Vec<u16> = (0..10).map(|i| i * 100).collect();
+    let values: Vec<f64> = stored.iter().map(|&t| f64::from(t) * step).collect();
+    let exact = TimeLevels::new(&far, 2, cost).bound(&values, cost, &mut Vec::new());
+    let b = steps.bound(&stored, &mut Vec::new());
+    assert!(
+        b.is_finite() && b > 0.0 && b <= exact,
+        "{b} against {exact}"
+    );
     // Without the paper's cost, or without steps, there are none.
     let q = [1.0, 2.0, 3.0];
     assert!(LevelSteps::new(&q, 1, CostMode::Abs, 0.0, 0.25).is_none());
     assert!(LevelSteps::new(&q, 1, cost, 0.0, 0.0).is_none());
+    assert!(LevelSteps::new(&q, 1, cost, 0.0, f64::MIN_POSITIVE / 4.0).is_none());
     assert!(LevelSteps::new(&[1.0, f64::NAN], 1, cost, 0.0, 0.25).is_none());
 }
