@@ -468,8 +468,9 @@ fn on_bandai1_the_ranked_lists_bound_is_the_comparisons_scan_bound_total() {
     assert_eq!(name, "dataset-1_walk_chimpira_001.bvh");
     click_match(&mut harness, &name);
     assert_eq!(harness.state().compare_with(), Some(first));
-    // 6167.2 in the list; the comparison rebuilds it curve by curve.
-    assert!((bound - 6167.2).abs() < 0.05, "{bound}");
+    // 6165.5 in the list (6167.2 with the time-aware bound in f64: the cascade takes it in the
+    // first-pass table's steps now, a little lower); the comparison rebuilds it curve by curve.
+    assert!((bound - 6165.5).abs() < 0.05, "{bound}");
     harness.get_by_label_contains(&format!(
         "The ranked list's bound for this motion (cascade LB), {bound:.1} °, is the “scan bound” total below."
     ));

@@ -29,8 +29,11 @@ pub struct ScanBounds {
 
 impl ScanBounds {
     /// The bounds of `comparison`'s curves under the scan mode `bound`, as the scan computes
-    /// them (SPEC §4, §7, §8; weights all 1).
-    pub fn new(comparison: &Comparison, bound: BoundMode) -> Self {
+    /// them (SPEC §4, §7, §8; weights all 1); `engine`, when given, the scan's own per-curve
+    /// bounds for the candidate ([`crate::search::visited_bounds`]), which the "scan bound"
+    /// column then shows (the cascade takes some of its bounds in the first-pass table's
+    /// rounded steps, which curves alone cannot rebuild).
+    pub fn new(comparison: &Comparison, bound: BoundMode, engine: Option<Vec<f64>>) -> Self {
         let key = &comparison.key;
         let (cost, band, m) = (key.cost, key.params.band(), key.params.length);
         let timed = cost.time_weight() > 0.0;
@@ -59,6 +62,10 @@ impl ScanBounds {
                 BoundMode::None => 0.0,
                 BoundMode::LowePaper => n.lb_keogh_lowe_paper,
             };
+            let scan = engine
+                .as_ref()
+                .and_then(|e| e.get(out.scan.len()).copied())
+                .unwrap_or(scan);
             out.keogh_candidate.push(on_candidate);
             if let (Some(all), Some(t)) = (out.time_aware.as_mut(), time) {
                 all.push(t);
@@ -71,7 +78,12 @@ impl ScanBounds {
 
 /// The scan bounds of `comparison` under `bound`, computed once per comparison and kept in
 /// egui's memory (the time-aware bound is O(m log r) a curve: not for every frame).
-fn scan_bounds(ui: &Ui, comparison: &Comparison, bound: BoundMode) -> Arc<ScanBounds> {
+fn scan_bounds(
+    ui: &Ui,
+    comparison: &Comparison,
+    bound: BoundMode,
+    results: Option<&Results>,
+) -> Arc<ScanBounds> {
     let key = &comparison.key;
     let p = &key.params;
     let mut hasher = std::hash::DefaultHasher::new();
@@ -84,6 +96,9 @@ fn scan_bounds(ui: &Ui, comparison: &Comparison, bound: BoundMode) -> Arc<ScanBo
         p.length,
         [p.epsilon, p.sigma_curve, p.sigma_envelope].map(f64::to_bits),
         format!("{:?} {bound:?}", key.cost),
+        results
+            .and_then(|r| r.index.as_ref())
+            .map(|i| Arc::as_ptr(i) as usize),
     )
         .hash(&mut hasher);
     let stamp = hasher.finish();
@@ -93,9 +108,36 @@ fn scan_bounds(ui: &Ui, comparison: &Comparison, bound: BoundMode) -> Arc<ScanBo
     {
         return bounds;
     }
-    let bounds = Arc::new(ScanBounds::new(comparison, bound));
+    let bounds = Arc::new(ScanBounds::new(
+        comparison,
+        bound,
+        engine_bounds(comparison, results),
+    ));
     ui.data_mut(|d| d.insert_temp(id, (stamp, Arc::clone(&bounds))));
     bounds
+}
+
+/// The scan's own per-curve bounds for the comparison's candidate, when the ranked list's
+/// index is at hand and the comparison holds what the list ran on (the whole motion, the same
+/// parameters and cost).
+fn engine_bounds(comparison: &Comparison, results: Option<&Results>) -> Option<Vec<f64>> {
+    let key = &comparison.key;
+    let results = results?;
+    let index = results.index.as_ref()?;
+    let settings = &results.settings;
+    if key.candidate_frames.is_some() || settings.params != key.params || settings.cost != key.cost
+    {
+        return None;
+    }
+    let query = crate::search::MotionFeatures {
+        curves: comparison
+            .curves
+            .iter()
+            .map(|v| v.numbers.query.clone())
+            .collect(),
+    };
+    let options = settings.scan_options(Vec::new());
+    crate::search::visited_bounds(index, &query, &options, key.candidate)
 }
 
 /// The table's columns: header and tooltip.
@@ -128,8 +170,10 @@ fn headers(cost: CostMode, bound: BoundMode) -> [(&'static str, String); 9] {
         (
             "scan bound",
             format!(
-                "The bound the search ran ({scan}) for this curve, rebuilt here: its total is \
-                 the ranked list's bound for this match. {}",
+                "The bound the search ran ({scan}) for this curve, as the search computes it \
+                 (the cascade partly over the first-pass table's values rounded outwards, so \
+                 a little below the columns beside it in f64): its total is the ranked list's \
+                 bound for this match. {}",
                 units::bound_help(bound, cost)
             ),
         ),
@@ -191,7 +235,7 @@ pub fn numbers_grid(
 ) -> Option<usize> {
     // A window of a take: the subsequence search's bounds are the cascade's.
     let bound = results.map_or(BoundMode::Cascade, |r| r.settings.bound);
-    let scan = scan_bounds(ui, comparison, bound);
+    let scan = scan_bounds(ui, comparison, bound, results);
     if let Some(results) = results {
         notes(ui, comparison, results, &scan);
     }

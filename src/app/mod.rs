@@ -79,6 +79,8 @@ pub struct Results {
     pub settings: Settings,
     pub result: ScanResult,
     pub index_ms: f64,
+    /// The index the query ran on: the comparison asks it for a listed match's bound.
+    pub index: Option<std::sync::Arc<crate::search::SearchIndex>>,
 }
 
 /// A native dialog the UI asks the shell to open.

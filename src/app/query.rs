@@ -164,6 +164,7 @@ impl Search {
                     settings,
                     result,
                     index_ms: done.index_ms,
+                    index: self.index.clone(),
                 });
                 true
             }

@@ -16,4 +16,5 @@ pub use motions::{MotionSource, Motions};
 pub use params::{BoundMode, CostMode, IndexParams, SearchError};
 pub use scan::{
     Match, NoSink, QueryKind, ScanOptions, ScanResult, ScanSink, ScanStats, Stage, scan,
+    visited_bounds,
 };

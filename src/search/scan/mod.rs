@@ -198,6 +198,36 @@ pub fn scan(
     })
 }
 
+/// The per-curve lower bounds the ordered scan holds for candidate `c` once every visit bound
+/// has run (as for a candidate whose distance it computed, SPEC §4, §8): the first pass's,
+/// raised by the visit bounds, in the scan's own arithmetic (the first-pass table's steps
+/// among it). Their weighted sum is the bound the scan reports for such a candidate. None when
+/// the query does not fit the index, `c` is not a motion of it, or the mode runs no ordered
+/// scan. For showing and checking a listed match's bound (the explorer's comparison).
+pub fn visited_bounds(
+    index: &SearchIndex,
+    query: &MotionFeatures,
+    options: &ScanOptions,
+    c: usize,
+) -> Option<Vec<f64>> {
+    check_query(index, query, options).ok()?;
+    if matches!(options.bound, BoundMode::None | BoundMode::LowePaper) || options.dependent {
+        return None;
+    }
+    let weights = checked_weights(options, index.curve_names.len()).ok()?;
+    let setup = Setup::new(index, query, options, weights);
+    let candidate = index.motions.get(c)?;
+    let mut own = vec![0.0; index.curve_names.len()];
+    if setup.stages.reads_table() {
+        setup.first_pass_bounds(index.first_pass(), c, &mut own, f64::INFINITY);
+    } else {
+        setup.feature_bounds(candidate, &mut own);
+    }
+    let mut kept = setup::VisitTerms::default();
+    setup.tighten(c, candidate, &mut own, f64::INFINITY, &mut kept);
+    Some(own)
+}
+
 /// Checks that the index can be searched and that the query and options fit it.
 fn check_query(
     index: &SearchIndex,
