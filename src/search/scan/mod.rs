@@ -332,6 +332,65 @@ mod tests {
     }
 
     #[test]
+    fn visited_bounds_sum_to_the_bound_the_scan_reports_for_a_computed_candidate() {
+        let params = IndexParams {
+            length: 40,
+            ..IndexParams::default()
+        };
+        let mut rng = crate::rng::SplitMix64::new(3);
+        let motion = |rng: &mut crate::rng::SplitMix64| MotionFeatures {
+            curves: (0..3)
+                .map(|_| {
+                    let mut x = 0.0;
+                    let values = (0..40)
+                        .map(|_| {
+                            x += rng.below(2001) as f64 / 100.0 - 10.0;
+                            x
+                        })
+                        .collect();
+                    crate::search::index::CurveFeatures::new(values, &params)
+                })
+                .collect(),
+        };
+        let motions = (0..30).map(|_| motion(&mut rng)).collect();
+        let names = ["a", "b", "c"].map(String::from).to_vec();
+        let index = SearchIndex::from_motions(params, names, motions);
+        let mut computed = 0;
+        for cost in [CostMode::Paper, CostMode::Abs, CostMode::Squared] {
+            for bound in [BoundMode::Cascade, BoundMode::Keogh, BoundMode::Kim] {
+                let options = ScanOptions {
+                    kind: QueryKind::Nearest(4),
+                    bound,
+                    cost,
+                    exclude: vec![0],
+                    ..ScanOptions::default()
+                };
+                let query = &index.motions[0];
+                let cancel = AtomicBool::new(false);
+                let Ok(result) = scan(&index, query, &options, &cancel, &NoSink) else {
+                    panic!("{cost:?} {bound:?}: the scan runs");
+                };
+                for (c, o) in result.outcomes.iter().enumerate() {
+                    if o.stage != Stage::Computed {
+                        continue;
+                    }
+                    computed += 1;
+                    let own = visited_bounds(&index, query, &options, c).unwrap_or_default();
+                    let total: f64 = own.iter().sum();
+                    assert_eq!(total, o.lower_bound, "{cost:?} {bound:?} candidate {c}");
+                }
+            }
+        }
+        assert!(computed >= 9 * 4, "{computed} computed candidates");
+        // No bound for a motion the index does not have.
+        let options = ScanOptions::default();
+        assert_eq!(
+            visited_bounds(&index, &index.motions[0], &options, 99),
+            None
+        );
+    }
+
+    #[test]
     fn a_huge_k_returns_every_candidate_for_every_exact_mode() {
         // k times the pilot pool overflowed (a debug build panicked).
         let params = IndexParams {
