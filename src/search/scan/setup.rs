@@ -7,7 +7,7 @@ use super::{QueryKind, ScanOptions};
 use crate::curve::Envelope;
 use crate::search::bounds::{
     LevelSteps, TimeLevels, lb_keogh, lb_keogh_lowe_full, lb_keogh_lowe_seg, lb_keogh_steps,
-    outside, outside_terms,
+    outside_terms,
 };
 use crate::search::dtw::{Tails, cdtw_sum, dependent_cdtw};
 use crate::search::index::{MotionFeatures, SearchIndex};
@@ -402,11 +402,7 @@ impl<'a> Setup<'a> {
             .map(|(curve, (q, c))| {
                 let (mut rows, mut cols) = (Vec::new(), Vec::new());
                 match kept.and_then(|k| k.rows_of(curve)) {
-                    Some(terms) => {
-                        rows.reserve(terms.len() + 1);
-                        rows.extend_from_slice(terms);
-                        rows.push(0.0);
-                    }
+                    Some(terms) => tail_of(terms, &mut rows),
                     None => keogh_terms(&q.values, &c.envelope, cost, &mut rows),
                 }
                 // The visit bounds' terms when they computed this curve's.
@@ -417,11 +413,7 @@ impl<'a> Setup<'a> {
                         .map(|_| scratch.as_slice()),
                 };
                 match terms {
-                    Some(terms) => {
-                        cols.reserve(terms.len() + 1);
-                        cols.extend_from_slice(terms);
-                        cols.push(0.0);
-                    }
+                    Some(terms) => tail_of(terms, &mut cols),
                     None => keogh_terms(&c.values, &q.envelope, cost, &mut cols),
                 }
                 (rows, cols)
@@ -450,12 +442,15 @@ impl<'a> Setup<'a> {
 /// The LB_Keogh terms (SPEC §4) of `v` against `envelope`, then a 0: m + 1 entries, which
 /// [`Setup::tails`] turns into suffix sums (out[i] = sum of terms i..m, out[m] = 0).
 fn keogh_terms(v: &[f64], envelope: &Envelope, cost: CostMode, out: &mut Vec<f64>) {
+    outside_terms(v, &envelope.upper, &envelope.lower, cost, out);
+    out.push(0.0);
+}
+
+/// A visit bound's per-row `terms`, then a 0, into `out` ([`keogh_terms`]' shape).
+fn tail_of(terms: &[f64], out: &mut Vec<f64>) {
     out.clear();
-    out.extend(
-        v.iter()
-            .zip(envelope.upper.iter().zip(&envelope.lower))
-            .map(|(&x, (&hi, &lo))| cost.value_cost(outside(x, lo, hi))),
-    );
+    out.reserve(terms.len() + 1);
+    out.extend_from_slice(terms);
     out.push(0.0);
 }
 

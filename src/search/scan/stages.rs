@@ -170,7 +170,7 @@ fn query_means(
     pass: &FirstPass,
 ) -> Vec<[SegmentMeans; 2]> {
     // An index motion's means are in the table already (built from the same curves): reading
-    // them is a fraction of computing them (at length 256, about 5% of a query's time).
+    // them is a fraction of computing them (clip set, 256, paper: a query 2.3-2.8% faster).
     if let Some(c) = index.motions.position_of(query, &options.exclude)
         && let Some(means) = table_means(pass, c, query.curves.len())
     {
