@@ -475,6 +475,30 @@ fn the_same_poses_as_bvh_and_as_asf_amc_give_the_same_curves() {
     assert!(spread > 20.0, "the poses move: spread {spread}");
 }
 
+/// HDM05's AMC files begin with a comment in Latin-1 (`#!OML:ASF X:\für Bonn\...`): such a
+/// file reads as its UTF-8 copy.
+#[test]
+fn an_amc_with_a_latin1_comment_reads_as_its_utf8_copy() {
+    let dir = tempfile::tempdir().unwrap();
+    let amc = write_pair(dir.path(), &random_poses(5, 7));
+    let text = std::fs::read_to_string(&amc).unwrap();
+    let commented = format!("#!OML:ASF X:\\für Bonn\\Aufnahmen\\tiny.asf\n{text}");
+    let latin1: Vec<u8> = commented
+        .chars()
+        .map(|c| u8::try_from(u32::from(c)).unwrap())
+        .collect();
+    assert!(std::str::from_utf8(&latin1).is_err());
+    let (utf8_path, latin1_path) = (dir.path().join("utf8.amc"), dir.path().join("latin1.amc"));
+    std::fs::write(&utf8_path, &commented).unwrap();
+    std::fs::write(&latin1_path, &latin1).unwrap();
+    let options = LoadOptions::default();
+    let a = mocurve::library::load_clip(&utf8_path, &options).unwrap();
+    let b = mocurve::library::load_clip(&latin1_path, &options).unwrap();
+    assert_eq!(a.motion.frame_count(), 5);
+    assert_eq!(a.curves, b.curves);
+    assert_eq!(a.motion.values(), b.motion.values());
+}
+
 #[test]
 fn the_skeleton_is_found_beside_the_amc() {
     let dir = tempfile::tempdir().unwrap();

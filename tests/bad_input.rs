@@ -33,8 +33,10 @@ fn check(name: &str, line: Option<usize>, kind: fn(&K) -> bool) {
 fn each_bad_file_gives_its_typed_error_at_its_line() {
     check("empty.bvh", None, |k| matches!(k, K::Empty));
     check("whitespace_only.bvh", None, |k| matches!(k, K::Empty));
-    check("binary_garbage.bvh", Some(1), |k| {
-        matches!(k, K::NotText { .. })
+    // A PNG: its first byte no text holds (bytes above 0x7F read as Latin-1) is the 0x0E at
+    // offset 50, on line 3.
+    check("binary_garbage.bvh", Some(3), |k| {
+        matches!(k, K::NotText { byte: 50 })
     });
     check("truncated_hierarchy.bvh", Some(70), |k| {
         matches!(k, K::UnexpectedEof { .. })

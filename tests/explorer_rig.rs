@@ -904,3 +904,67 @@ fn the_odd_rigs_export_as_bvh_exactly() {
         );
     }
 }
+
+/// The glTF folder of ../shared/mocap (Blender's GLB exports of bandai1 and odd/) as a person
+/// opens it: every clip listed, a skeleton that plays, a query answered among them, and a frame
+/// range exported as BVH that re-reads to the same curves.
+#[test]
+fn a_folder_of_glb_files_lists_plays_queries_and_exports_as_bvh() {
+    let Some(mocap) = common::mocap_dir() else {
+        return;
+    };
+    let gltf = mocap.join("gltf");
+    let cache = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let exported = out.path().join("frames.bvh");
+    let (opener, _) = opener(vec![(DialogRequest::ExportBvh, exported.clone())]);
+    let mut harness = harness(Source::Path(gltf.clone()), Some(cache.path()), opener);
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.clips.len(), 31);
+    assert!(library.failures.is_empty());
+    let walk = "dataset-1_walk_active_001.glb";
+    select(&mut harness, walk);
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(4);
+    assert!(harness.state().explorer.player().playing);
+    assert!(
+        harness.state().explorer.player().frame > 0,
+        "playback advances"
+    );
+    harness.key_press(egui::Key::Space);
+    harness.run_steps(1);
+    harness
+        .get_by_role_and_label(Role::Button, "Use as query")
+        .click();
+    settle(&mut harness);
+    let results = harness.state().explorer.results().unwrap();
+    assert!(results.result.exact);
+    assert!(!results.result.matches.is_empty());
+    let library = harness.state().explorer.library().unwrap();
+    let first = library
+        .clips
+        .info(results.result.matches[0].motion)
+        .unwrap();
+    // The nearest to a walk among these clips is a walk.
+    assert!(first.name.contains("walk"), "first match {}", first.name);
+    drag_on_plot(&mut harness, 0.2, 0.6);
+    let (a, b) = harness
+        .state()
+        .explorer
+        .selection()
+        .expect("frames selected");
+    menu(
+        &mut harness,
+        "File",
+        &format!("Export frames {a}..{b} as BVH…"),
+    );
+    let source = load_clip(&gltf.join(walk), &LoadOptions::default()).unwrap();
+    let trimmed = load_clip(&exported, &LoadOptions::default()).unwrap();
+    assert_eq!(trimmed.motion.frame_count(), b - a);
+    let expected = source.curves.slice(a..b);
+    for k in 0..expected.curve_count() {
+        for (x, y) in trimmed.curves.curve(k).iter().zip(expected.curve(k)) {
+            assert!((x - y).abs() < 1e-9, "curve {k}: {x} vs {y}");
+        }
+    }
+}

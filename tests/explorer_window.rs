@@ -354,7 +354,10 @@ fn an_empty_folder_says_no_motion_files_were_found_there() {
     let harness = harness_at(Source::Path(empty.path().to_path_buf()), [1500.0, 950.0]);
     let library = harness.state().library().unwrap();
     assert_eq!(library.clips.len(), 0);
-    let wanted = format!("no .bvh/.amc files found in {}", empty.path().display());
+    let wanted = format!(
+        "no motion files (.bvh, .amc, .fbx, .glb, .gltf) found in {}",
+        empty.path().display()
+    );
     // In the middle of the window and in the status line.
     assert!(
         harness.query_all_by_label_contains(&wanted).count() >= 2,

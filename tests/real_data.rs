@@ -25,17 +25,31 @@ fn load_all(dir: &Path) -> Library {
     library
 }
 
+/// The 178 BVH files of bandai1/ and odd/, and the 31 FBX and 31 GLB exports of some of them
+/// in fbx/ and gltf/ (whose frames tests/formats.rs checks against their BVH twins').
 #[test]
-fn all_178_files_load_with_ten_curves_of_the_declared_length_in_0_to_180() {
+fn all_240_files_load_with_ten_curves_of_the_declared_length_in_0_to_180() {
     let Some(dir) = common::mocap_dir() else {
         return;
     };
     let library = load_all(&dir);
-    assert_eq!(library.clips.len(), 178);
+    assert_eq!(library.clips.len(), 240);
+    let count = |format| {
+        library
+            .clips
+            .iter()
+            .filter(|c| c.motion.format == format)
+            .count()
+    };
+    assert_eq!(count(MotionFormat::Bvh), 178);
+    assert_eq!(count(MotionFormat::Fbx), 31);
+    assert_eq!(count(MotionFormat::Gltf), 31);
     for clip in &library.clips {
-        assert_eq!(clip.motion.format, MotionFormat::Bvh);
         assert_eq!(clip.curves.curve_count(), 10);
         assert_eq!(clip.curves.names(), DEFAULT_BONE_NAMES);
+        if clip.motion.format != MotionFormat::Bvh {
+            continue;
+        }
         let frames = common::declared_frames(&clip.motion.source);
         assert_eq!(
             clip.curves.len(),
@@ -56,8 +70,9 @@ fn all_178_files_load_with_ten_curves_of_the_declared_length_in_0_to_180() {
     }
     let labelled = library.clips.iter().filter(|c| c.label.is_some()).count();
     assert_eq!(
-        labelled, 174,
-        "every bandai1 clip has its label from labels.csv"
+        labelled,
+        174 + 29 * 2,
+        "every bandai1 clip and its exports have their label from labels.csv"
     );
 }
 
@@ -97,15 +112,16 @@ fn thighs_alternate_in_every_walk_run_and_dash() {
     assert!(median < -0.7, "median r = {median}");
 }
 
-/// Joints whose translation is animated (their position channels change over the take) are
-/// root motion, not rigid segments.
-fn animated_translation(clip: &Clip, joint: usize) -> bool {
+/// Joints whose translation is animated (their position channels change over the take by more
+/// than a thousandth of the rig's longest segment, `scale`: FBX and glTF exports give every
+/// joint position channels, still to rounding) are root motion, not rigid segments.
+fn animated_translation(clip: &Clip, joint: usize, scale: f64) -> bool {
     let j = &clip.motion.skeleton.joints[joint];
     j.channels.iter().enumerate().any(|(c, ch)| {
         !ch.is_rotation() && {
             let first = clip.motion.frame(0)[j.first_value + c];
             (0..clip.motion.frame_count())
-                .any(|f| (clip.motion.frame(f)[j.first_value + c] - first).abs() > 1e-3)
+                .any(|f| (clip.motion.frame(f)[j.first_value + c] - first).abs() > 1e-3 * scale)
         }
     })
 }
@@ -120,10 +136,19 @@ fn rig_segments_keep_their_length_in_every_frame() {
     for clip in &library.clips {
         let positions = clip.motion.joint_positions();
         let skeleton = &clip.motion.skeleton;
+        let scale = skeleton
+            .joints
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| {
+                let p = j.parent?;
+                Some(positions.get(0, i)?.distance(positions.get(0, p)?))
+            })
+            .fold(0.0, f64::max);
         let mut animated = 0;
         for (index, joint) in skeleton.joints.iter().enumerate() {
             let Some(parent) = joint.parent else { continue };
-            if animated_translation(clip, index) {
+            if animated_translation(clip, index, scale) {
                 animated += 1;
                 continue;
             }
@@ -134,7 +159,9 @@ fn rig_segments_keep_their_length_in_every_frame() {
                     .distance(positions.get(f, parent).unwrap())
             };
             let rest = length(0);
-            if rest < 1e-9 {
+            // A joint on its parent (CMU's LHipJoint): BVH gives 0, an FBX or glTF export
+            // rounding noise (in its own units: Blender's FBX is in centimetres).
+            if rest < 1e-4 * scale {
                 continue;
             }
             for f in 0..positions.frame_count() {

@@ -75,7 +75,7 @@ pub fn rfd_opener() -> Opener {
         let dialog = rfd::FileDialog::new();
         match request {
             DialogRequest::OpenFile => dialog
-                .add_filter("motion files", &["bvh", "amc"])
+                .add_filter("motion files", &crate::motion::MOTION_EXTENSIONS)
                 .pick_file(),
             DialogRequest::OpenFolder | DialogRequest::AddFolder => dialog.pick_folder(),
             DialogRequest::SaveMapping => dialog

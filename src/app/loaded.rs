@@ -119,7 +119,9 @@ impl Loaded {
         }
         let place = self.source.describe();
         Some(if self.failures.is_empty() {
-            format!("Nothing to show: no .bvh/.amc files found in {place}.")
+            format!(
+                "Nothing to show: no motion files (.bvh, .amc, .fbx, .glb, .gltf) found in {place}."
+            )
         } else {
             format!(
                 "Nothing to show: {} in {place} failed to load (listed in the library panel).",

@@ -2,7 +2,7 @@
 //! printed as a table or JSON; with `--out`, also the confusion matrices (CSV, SVG) and a
 //! markdown summary.
 
-use super::{CliError, EXIT_OK, LoadArgs, print_json};
+use super::{CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json};
 use crate::eval::chart::heat_map;
 use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
 use crate::eval::rotate::rotate_takes;
@@ -56,7 +56,11 @@ pub struct EvaluateCommand {
 impl EvaluateCommand {
     pub fn run(&self, out: &mut dyn std::io::Write) -> Result<u8, CliError> {
         let options = self.load.options()?;
-        let (scores, clips) = run(self, &options)?;
+        let (scores, clips, failed) = run(self, &options)?;
+        eprintln!(
+            "mocurve: evaluated {clips} labelled clips; {failed} input file{} failed",
+            if failed == 1 { "" } else { "s" }
+        );
         if self.json {
             print_json(out, &scores)?;
         } else {
@@ -66,7 +70,11 @@ impl EvaluateCommand {
             write_outputs(&scores, clips, &self.note(), dir)
                 .map_err(CliError::io("write into", dir))?;
         }
-        Ok(EXIT_OK)
+        Ok(if failed > 0 {
+            EXIT_SOME_FAILED
+        } else {
+            EXIT_OK
+        })
     }
 }
 
@@ -119,11 +127,12 @@ pub fn read_label_column(path: &Path, column: &str) -> Result<HashMap<String, St
         .collect())
 }
 
-/// Runs every method; returns the scores and how many clips were labelled.
+/// Runs every method; returns the scores, how many clips were labelled and how many files
+/// failed to load (each named on stderr).
 pub fn run(
     args: &EvaluateCommand,
     options: &LoadOptions,
-) -> Result<(Vec<Scores>, usize), CliError> {
+) -> Result<(Vec<Scores>, usize, usize), CliError> {
     IndexParams {
         length: args.length,
         epsilon: args.epsilon,
@@ -152,7 +161,7 @@ pub fn run(
         .iter()
         .filter_map(|clip| {
             let label = match &labels {
-                Some(map) => map.get(&clip.file_name()).cloned(),
+                Some(map) => crate::library::label_of(map, &clip.file_name()),
                 None => clip.label.clone(),
             }?;
             let label = merged.get(&label).cloned().unwrap_or(label);
@@ -170,7 +179,7 @@ pub fn run(
         .iter()
         .map(|&m| score(&items, m, args.length, args.epsilon, &args.ks))
         .collect();
-    Ok((scores, items.len()))
+    Ok((scores, items.len(), library.failures.len()))
 }
 
 /// Label -> the label it counts as, from `--merge` groups.

@@ -91,7 +91,8 @@ impl InspectRecord {
 /// `mocurve inspect PATH...`.
 #[derive(Args, Debug)]
 pub struct InspectCommand {
-    /// Files (.bvh, .amc) or folders (searched recursively).
+    /// Files (.bvh, .amc, .fbx, .glb, .gltf; FILE#NAME for one animation of several) or
+    /// folders (searched recursively).
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
     /// Print JSON: one object per file.
@@ -133,7 +134,7 @@ pub fn inspect_paths(paths: &[PathBuf], options: &LoadOptions) -> Vec<InspectRec
         if entries.is_empty() && motion_files(path).is_ok_and(|f| f.is_empty()) {
             entries.push(InspectRecord::failed(
                 path,
-                format!("{}: no .bvh or .amc files", path.display()),
+                crate::library::no_motion_files(path),
             ));
         }
         records.extend(entries);

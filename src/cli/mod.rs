@@ -186,7 +186,8 @@ pub struct LoadArgs {
     /// The ASF skeleton of AMC files (else the .asf beside them).
     #[arg(long, value_name = "ASF")]
     pub skeleton: Option<PathBuf>,
-    /// Frame rate of AMC files (they carry none; default 120).
+    /// Frame rate of AMC files (they carry none; default 120), and the rate FBX and glTF
+    /// animations are sampled at (default: the file's own).
     #[arg(long, value_name = "F")]
     pub fps: Option<f64>,
 }
@@ -220,6 +221,7 @@ impl LoadArgs {
                 )));
             }
             options.amc_fps = fps;
+            options.sample_fps = Some(fps);
         }
         Ok(options)
     }

@@ -197,12 +197,18 @@ pub fn parse_frames(text: &str) -> Result<(usize, usize), String> {
     ))
 }
 
-/// Whether two paths name the same file (compared canonical where they exist).
+/// Whether two paths name the same clip: the same file (compared canonical where they
+/// exist) and, for a clip `FILE#NAME` of a file of several animations, the same name.
 pub(super) fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
-    }
+    let ((file_a, clip_a), (file_b, clip_b)) = (
+        crate::motion::split_clip_path(a),
+        crate::motion::split_clip_path(b),
+    );
+    clip_a == clip_b
+        && match (file_a.canonicalize(), file_b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => file_a == file_b,
+        }
 }
 
 impl QueryCommand {

@@ -4,7 +4,7 @@
 use crate::curve::{BoneAngleCurves, BoneSet};
 use crate::motion::{
     JointMapping, LoadError, LoadErrorKind, Motion, ReadOptions, UpAxis, UserMapping, load_motion,
-    map_joints, up_axis,
+    load_motions, map_joints, up_axis,
 };
 use std::path::{Path, PathBuf};
 
@@ -18,6 +18,9 @@ pub struct LoadOptions {
     pub skeleton: Option<PathBuf>,
     /// Frame rate of AMC files, which carry none.
     pub amc_fps: f64,
+    /// The rate FBX and glTF animations are sampled at (None: the file's own).
+    #[serde(default)]
+    pub sample_fps: Option<f64>,
     /// The bones whose angles make the curves.
     pub bones: BoneSet,
 }
@@ -28,6 +31,7 @@ impl Default for LoadOptions {
             mapping: None,
             skeleton: None,
             amc_fps: 120.0,
+            sample_fps: None,
             bones: BoneSet::default(),
         }
     }
@@ -39,6 +43,7 @@ impl LoadOptions {
         ReadOptions {
             skeleton: self.skeleton.clone(),
             amc_fps: self.amc_fps,
+            sample_fps: self.sample_fps,
         }
     }
 }
@@ -106,7 +111,16 @@ impl Clip {
     }
 }
 
-/// Reads a motion file and turns it into a clip.
+/// Reads a motion (a file, or a clip `FILE#NAME` of a file of several) and turns it into a clip.
 pub fn load_clip(path: &Path, options: &LoadOptions) -> Result<Clip, LoadError> {
     Clip::from_motion(load_motion(path, &options.read_options())?, options)
+}
+
+/// Reads every motion of a file (several for FBX stacks and glTF animations) as clips; the
+/// first that fails to map fails the file.
+pub fn load_clips(path: &Path, options: &LoadOptions) -> Result<Vec<Clip>, LoadError> {
+    load_motions(path, &options.read_options())?
+        .into_iter()
+        .map(|motion| Clip::from_motion(motion, options))
+        .collect()
 }

@@ -1,8 +1,8 @@
 //! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
 
-use super::clip::{Clip, LoadOptions, load_clip};
-use super::labels::read_labels;
-use crate::motion::load::has_extension;
+use super::clip::{Clip, LoadOptions, load_clips};
+use super::labels::{label_of, read_labels};
+use crate::motion::is_motion_file;
 use crate::motion::{LoadError, LoadErrorKind, parse_bvh_text};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -41,8 +41,8 @@ pub struct Library {
     pub failures: Vec<LoadFailure>,
 }
 
-/// The motion files under a path (a file is its own list), sorted, recursively; `.bvh` and
-/// `.amc` (their `.asf` skeletons are found by each AMC).
+/// The motion files under a path (a file is its own list), sorted, recursively: `.bvh`,
+/// `.amc` (their `.asf` skeletons are found by each AMC), `.fbx`, `.glb` and `.gltf`.
 pub fn motion_files(path: &Path) -> Result<Vec<PathBuf>, LoadError> {
     if path.is_file() {
         return Ok(vec![path.to_path_buf()]);
@@ -59,13 +59,64 @@ pub fn motion_files(path: &Path) -> Result<Vec<PathBuf>, LoadError> {
             };
             if kind.is_dir() {
                 pending.push(p);
-            } else if has_extension(&p, "bvh") || has_extension(&p, "amc") {
+            } else if is_motion_file(&p) {
                 files.push(p);
             }
         }
     }
     files.sort();
     Ok(files)
+}
+
+/// Why a folder gave no motion file: the extensions mocurve reads, and what the folder holds
+/// instead (the most common extensions first), e.g. `no motion files (.bvh, .amc, .fbx, .glb,
+/// .gltf) in DIR; it holds 3 .obj, 1 .txt`.
+pub fn no_motion_files(path: &Path) -> String {
+    let mut counts: HashMap<String, usize> = HashMap::new();
+    let mut pending = vec![path.to_path_buf()];
+    let mut seen = 0usize;
+    while let Some(dir) = pending.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            seen += 1;
+            if seen > 100_000 {
+                break;
+            }
+            let p = entry.path();
+            if entry.file_type().is_ok_and(|k| k.is_dir()) {
+                pending.push(p);
+            } else {
+                let ext = p.extension().map_or_else(
+                    || "files without extension".to_string(),
+                    |e| format!(".{}", e.to_string_lossy().to_lowercase()),
+                );
+                *counts.entry(ext).or_default() += 1;
+            }
+        }
+    }
+    let kinds: Vec<String> = crate::motion::MOTION_EXTENSIONS
+        .iter()
+        .map(|e| format!(".{e}"))
+        .collect();
+    let mut found: Vec<(String, usize)> = counts.into_iter().collect();
+    found.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    let holds = if found.is_empty() {
+        "it holds no files".to_string()
+    } else {
+        let parts: Vec<String> = found
+            .iter()
+            .take(6)
+            .map(|(ext, n)| format!("{n} {ext}"))
+            .collect();
+        format!("it holds {}, none of them read", parts.join(", "))
+    };
+    format!(
+        "no motion files ({}) in {}; {holds}",
+        kinds.join(", "),
+        path.display()
+    )
 }
 
 impl Library {
@@ -76,16 +127,16 @@ impl Library {
         labels: &HashMap<String, String>,
         options: &LoadOptions,
     ) -> Self {
-        let results: Vec<(PathBuf, Result<Clip, LoadError>)> = sources
+        let results: Vec<(PathBuf, Result<Vec<Clip>, LoadError>)> = sources
             .par_iter()
             .map(|(path, text)| {
                 let clip = parse_bvh_text(path, text)
                     .and_then(|motion| Clip::from_motion(motion, options))
                     .map(|mut clip| {
-                        clip.label = labels.get(&clip.file_name()).cloned();
+                        clip.label = label_of(labels, &clip.file_name());
                         clip
                     });
-                (path.clone(), clip)
+                (path.clone(), clip.map(|c| vec![c]))
             })
             .collect();
         Self::from_results(results)
@@ -118,16 +169,20 @@ impl Library {
         }
         let total = files.len();
         let done = AtomicUsize::new(0);
-        let results: Vec<(PathBuf, Result<Clip, LoadError>)> = files
+        let results: Vec<(PathBuf, Result<Vec<Clip>, LoadError>)> = files
             .par_iter()
             .map(|file| {
-                let result = load_clip(file, options).map(|mut clip| {
-                    let folder = file.parent().unwrap_or(Path::new(""));
-                    clip.label = labels
-                        .get(folder)
-                        .and_then(|l| l.get(&clip.file_name()))
-                        .cloned();
-                    clip
+                let folder = file.parent().unwrap_or(Path::new(""));
+                let result = load_clips(file, options).map(|clips| {
+                    clips
+                        .into_iter()
+                        .map(|mut clip| {
+                            clip.label = labels
+                                .get(folder)
+                                .and_then(|l| label_of(l, &clip.file_name()));
+                            clip
+                        })
+                        .collect()
                 });
                 let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(&LoadProgress {
@@ -141,11 +196,11 @@ impl Library {
         Self::from_results(results)
     }
 
-    fn from_results(results: Vec<(PathBuf, Result<Clip, LoadError>)>) -> Self {
+    fn from_results(results: Vec<(PathBuf, Result<Vec<Clip>, LoadError>)>) -> Self {
         let mut library = Self::default();
         for (file, result) in results {
             match result {
-                Ok(clip) => library.clips.push(clip),
+                Ok(clips) => library.clips.extend(clips),
                 Err(error) => library.failures.push(LoadFailure { file, error }),
             }
         }

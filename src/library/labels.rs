@@ -30,3 +30,12 @@ pub fn parse_labels(text: &str) -> HashMap<String, String> {
         })
         .collect()
 }
+
+/// The label of a clip by its file name: its own row, else (for a clip `FILE#NAME` of a file of
+/// several animations) the file's row.
+pub fn label_of(labels: &HashMap<String, String>, name: &str) -> Option<String> {
+    labels
+        .get(name)
+        .or_else(|| name.rsplit_once('#').and_then(|(file, _)| labels.get(file)))
+        .cloned()
+}

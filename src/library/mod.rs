@@ -11,6 +11,6 @@ pub mod labels;
 pub mod multi;
 pub mod takes;
 
-pub use clip::{Clip, LoadOptions, load_clip};
-pub use folder::{Library, LoadFailure, LoadProgress, motion_files};
-pub use labels::{parse_labels, read_labels};
+pub use clip::{Clip, LoadOptions, load_clip, load_clips};
+pub use folder::{Library, LoadFailure, LoadProgress, motion_files, no_motion_files};
+pub use labels::{label_of, parse_labels, read_labels};

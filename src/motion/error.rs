@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 pub enum LoadErrorKind {
     #[error("cannot read: {0}")]
     Io(String),
-    #[error("not a text file (invalid UTF-8 at byte {byte})")]
+    #[error("not a text file (a binary byte at offset {byte})")]
     NotText { byte: usize },
     #[error("empty file")]
     Empty,
@@ -67,8 +67,24 @@ pub enum LoadErrorKind {
     MappedJointMissing { name: String, joints: Vec<String> },
     #[error("bad mapping file: {0}")]
     MappingFile(String),
-    #[error("unsupported file type (expected .bvh or .amc)")]
+    #[error("unsupported file type (expected .bvh, .amc, .fbx, .glb or .gltf)")]
     UnsupportedFormat,
+    #[error("not a valid {format} file: {message}")]
+    Malformed { format: String, message: String },
+    #[error("no skeletal animation in the file{}", if detail.is_empty() { String::new() } else { format!(" ({detail})") })]
+    NoAnimation { detail: String },
+    #[error("the file holds {} animations ({}); name one as FILE#NAME", names.len(), names.join(", "))]
+    SeveralAnimations { names: Vec<String> },
+    #[error("no animation named {name} in the file; it holds: {}", names.join(", "))]
+    UnknownAnimation { name: String, names: Vec<String> },
+    #[error(
+        "animation of {frames} frames x {joints} joints is larger than mocurve reads ({limit} values)"
+    )]
+    TooLong {
+        frames: u64,
+        joints: usize,
+        limit: u64,
+    },
 }
 
 /// A load error: what went wrong, in which file, at which line (1-based).

@@ -1,11 +1,12 @@
-//! From a file on disk to a motion: reading (size-limited, text only), BVH and ASF/AMC parsing,
+//! From a file on disk to motions: reading (size-limited; text as UTF-8, else Latin-1), BVH,
+//! ASF/AMC, FBX and glTF, clip paths (`FILE#NAME`),
 //! `.asf` discovery for AMC files; and the up axis of a mapped motion.
 
 use super::error::{LoadError, LoadErrorKind};
 use super::kinematics::pose_frame;
 use super::mapping::{CanonicalJoint, JointMapping};
 use super::text::as_text;
-use super::{Motion, MotionFormat, acclaim, bvh};
+use super::{Motion, MotionFormat, acclaim, bvh, fbx, gltf};
 use glam::DVec3;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -20,6 +21,9 @@ pub struct ReadOptions {
     pub skeleton: Option<PathBuf>,
     /// Frame rate of AMC files, which carry none.
     pub amc_fps: f64,
+    /// The rate FBX and glTF animations are sampled at (else the file's own: FBX's time mode,
+    /// glTF's regular keys, else 30 fps).
+    pub sample_fps: Option<f64>,
 }
 
 impl Default for ReadOptions {
@@ -27,7 +31,37 @@ impl Default for ReadOptions {
         Self {
             skeleton: None,
             amc_fps: 120.0,
+            sample_fps: None,
         }
+    }
+}
+
+/// The file extensions mocurve reads, lower case.
+pub const MOTION_EXTENSIONS: [&str; 5] = ["bvh", "amc", "fbx", "glb", "gltf"];
+
+/// Whether a path names a motion file mocurve reads (by extension; `.asf` skeletons are found
+/// by their AMC files).
+pub fn is_motion_file(path: &Path) -> bool {
+    MOTION_EXTENSIONS.iter().any(|ext| has_extension(path, ext))
+}
+
+/// A clip path as a file and the clip inside it: `walk.glb#Run` is the animation `Run` of
+/// `walk.glb` (a path that exists as written is a file, whatever its name).
+pub fn split_clip_path(path: &Path) -> (PathBuf, Option<String>) {
+    if path.exists() {
+        return (path.to_path_buf(), None);
+    }
+    let text = path.to_string_lossy();
+    let name_start = text.rfind(['/', '\\']).map_or(0, |i| i + 1);
+    match text.get(name_start..).and_then(|name| name.find('#')) {
+        Some(hash) => {
+            let at = name_start + hash;
+            (
+                PathBuf::from(text.get(..at).unwrap_or("")),
+                text.get(at + 1..).map(str::to_string),
+            )
+        }
+        None => (path.to_path_buf(), None),
     }
 }
 
@@ -178,20 +212,88 @@ fn load_acclaim(amc_path: &Path, options: &ReadOptions) -> Result<Motion, LoadEr
     let asf_text = as_text(&asf_bytes).map_err(|e| e.in_file(&asf_path))?;
     let amc_bytes = read_file(amc_path)?;
     let amc_text = as_text(&amc_bytes).map_err(|e| e.in_file(amc_path))?;
-    parse_acclaim_text(&asf_path, asf_text, amc_path, amc_text, options.amc_fps)
+    parse_acclaim_text(&asf_path, &asf_text, amc_path, &amc_text, options.amc_fps)
 }
 
-/// Reads a motion file (`.bvh`, or `.amc` with its `.asf`).
-pub fn load_motion(path: &Path, options: &ReadOptions) -> Result<Motion, LoadError> {
+/// Parses an FBX or glTF file held in memory as if it came from `path` (its extension picks
+/// the format; a glTF's external buffers are read beside it): one motion per animation.
+pub fn parse_binary_motions(
+    path: &Path,
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<Vec<Motion>, LoadError> {
+    let result = if has_extension(path, "fbx") {
+        fbx::parse(path, bytes, options.sample_fps)
+    } else {
+        gltf::parse(path, bytes, options.sample_fps)
+    };
+    result.map_err(|kind| LoadError::new(path, None, kind))
+}
+
+/// Reads every motion of a file: one for `.bvh` and `.amc` (with its `.asf`), one per
+/// animation stack or animation for `.fbx`, `.glb` and `.gltf`, each then named `FILE#NAME`
+/// when there are several.
+pub fn load_motions(path: &Path, options: &ReadOptions) -> Result<Vec<Motion>, LoadError> {
     if has_extension(path, "amc") {
-        return load_acclaim(path, options);
+        return load_acclaim(path, options).map(|m| vec![m]);
     }
-    if !has_extension(path, "bvh") {
-        return Err(LoadError::new(path, None, LoadErrorKind::UnsupportedFormat));
+    if has_extension(path, "bvh") {
+        let bytes = read_file(path)?;
+        let text = as_text(&bytes).map_err(|e| e.in_file(path))?;
+        return parse_bvh_text(path, &text).map(|m| vec![m]);
     }
-    let bytes = read_file(path)?;
-    let text = as_text(&bytes).map_err(|e| e.in_file(path))?;
-    parse_bvh_text(path, text)
+    if ["fbx", "glb", "gltf"]
+        .iter()
+        .any(|e| has_extension(path, e))
+    {
+        let bytes = read_file(path)?;
+        return parse_binary_motions(path, &bytes, options);
+    }
+    Err(LoadError::new(path, None, LoadErrorKind::UnsupportedFormat))
+}
+
+/// Reads one motion: a file's only motion, or the clip `FILE#NAME` names (see
+/// [`split_clip_path`]); a file of several animations named without one is an error listing
+/// them.
+pub fn load_motion(path: &Path, options: &ReadOptions) -> Result<Motion, LoadError> {
+    let (file, clip) = split_clip_path(path);
+    let mut motions = load_motions(&file, options)?;
+    let name_of = |m: &Motion| {
+        m.source
+            .to_string_lossy()
+            .rsplit_once('#')
+            .map(|(_, n)| n.to_string())
+            .unwrap_or_default()
+    };
+    match clip {
+        Some(name) => match motions.iter().position(|m| name_of(m) == name) {
+            Some(at) => Ok(motions.swap_remove(at)),
+            None if motions.len() == 1 => Err(LoadError::new(
+                &file,
+                None,
+                LoadErrorKind::UnknownAnimation {
+                    name,
+                    names: Vec::new(),
+                },
+            )),
+            None => Err(LoadError::new(
+                &file,
+                None,
+                LoadErrorKind::UnknownAnimation {
+                    name,
+                    names: motions.iter().map(name_of).collect(),
+                },
+            )),
+        },
+        None if motions.len() == 1 => Ok(motions.swap_remove(0)),
+        None => Err(LoadError::new(
+            &file,
+            None,
+            LoadErrorKind::SeveralAnimations {
+                names: motions.iter().map(name_of).collect(),
+            },
+        )),
+    }
 }
 
 /// The axis closest to root -> chest in the first frame.

@@ -1,13 +1,16 @@
-//! Motions: files in (BVH, ASF/AMC), skeletons, forward kinematics and the 14-joint model
+//! Motions: files in (BVH, ASF/AMC, FBX, glTF), skeletons, forward kinematics and the 14-joint model
 //! (SPEC §1). Knows nothing of curves, search or user interfaces.
 
 pub mod acclaim;
 pub mod bvh;
 pub mod error;
 pub mod export;
+pub mod fbx;
+pub mod gltf;
 pub mod kinematics;
 pub mod load;
 pub mod mapping;
+pub mod sampled;
 pub mod skeleton;
 mod text;
 pub mod transform;
@@ -15,7 +18,9 @@ pub mod transform;
 pub use error::{LoadError, LoadErrorKind};
 pub use kinematics::{JointPositions, forward_kinematics};
 pub use load::{
-    ReadOptions, UpAxis, find_skeleton, load_motion, parse_acclaim_text, parse_bvh_text, up_axis,
+    MOTION_EXTENSIONS, ReadOptions, UpAxis, find_skeleton, is_motion_file, load_motion,
+    load_motions, parse_acclaim_text, parse_binary_motions, parse_bvh_text, split_clip_path,
+    up_axis,
 };
 pub use mapping::{CanonicalJoint, JointMapping, JointSource, UserMapping, map_joints};
 pub use skeleton::{Channel, Joint, Skeleton};
@@ -29,6 +34,10 @@ pub enum MotionFormat {
     Bvh,
     #[serde(rename = "asf-amc")]
     AsfAmc,
+    #[serde(rename = "fbx")]
+    Fbx,
+    #[serde(rename = "gltf")]
+    Gltf,
 }
 
 impl MotionFormat {
@@ -36,6 +45,8 @@ impl MotionFormat {
         match self {
             MotionFormat::Bvh => "bvh",
             MotionFormat::AsfAmc => "asf-amc",
+            MotionFormat::Fbx => "fbx",
+            MotionFormat::Gltf => "gltf",
         }
     }
 }

@@ -1,6 +1,7 @@
 //! A whitespace tokenizer that knows its line number, and number parsing with typed errors.
 
 use super::error::{LoadErrorKind, ParseError, excerpt};
+use std::borrow::Cow;
 
 /// Walks a text token by token, counting lines (1-based).
 pub(crate) struct Cursor<'a> {
@@ -126,24 +127,23 @@ pub(crate) fn parse_finite(token: &str, line: usize) -> Result<f64, ParseError> 
     }
 }
 
-/// Checks that the bytes are text, naming the line of the first byte that is not.
-pub(crate) fn as_text(bytes: &[u8]) -> Result<&str, ParseError> {
-    match std::str::from_utf8(bytes) {
-        Ok(text) => {
-            if let Some(nul) = text.bytes().position(|b| b == 0) {
-                let line = bytes[..nul].iter().filter(|&&b| b == b'\n').count() + 1;
-                return Err(ParseError::at(line, LoadErrorKind::NotText { byte: nul }));
-            }
-            Ok(text)
-        }
-        Err(error) => {
-            let byte = error.valid_up_to();
-            let line = bytes
-                .get(..byte)
-                .map(|b| b.iter().filter(|&&c| c == b'\n').count())
-                .unwrap_or(0)
-                + 1;
-            Err(ParseError::at(line, LoadErrorKind::NotText { byte }))
-        }
+/// The bytes as text: UTF-8 as it is; other bytes read as Latin-1 (ISO 8859-1: every byte one
+/// character), as archives write them (HDM05's AMC files begin with a Latin-1 comment). Numbers
+/// and keywords are ASCII either way. Bytes that no text file holds (NUL, or a C0 control other
+/// than tab, line feed, vertical tab, form feed, carriage return and the DOS end-of-file mark)
+/// make it a binary file: an error naming the line of the first such byte.
+pub(crate) fn as_text(bytes: &[u8]) -> Result<Cow<'_, str>, ParseError> {
+    let binary = |b: u8| matches!(b, 0x00..=0x08 | 0x0E..=0x19 | 0x1B..=0x1F);
+    if let Some(byte) = bytes.iter().position(|&b| binary(b)) {
+        let line = bytes
+            .get(..byte)
+            .map(|b| b.iter().filter(|&&c| c == b'\n').count())
+            .unwrap_or(0)
+            + 1;
+        return Err(ParseError::at(line, LoadErrorKind::NotText { byte }));
     }
+    Ok(match std::str::from_utf8(bytes) {
+        Ok(text) => Cow::Borrowed(text),
+        Err(_) => Cow::Owned(bytes.iter().map(|&b| char::from(b)).collect()),
+    })
 }

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+pub mod gltf_writer;
 #[cfg(feature = "gui")]
 pub mod storage;
 pub mod takes;

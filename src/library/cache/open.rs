@@ -6,8 +6,8 @@
 use super::format::{Failed, Header};
 use super::read::Stored;
 use super::{CacheError, CachedLibrary, Entry, FeatureCache, OpenReport, Row};
-use crate::library::{LoadFailure, LoadOptions, load_clip, motion_files, read_labels};
-use crate::motion::LoadError;
+use crate::library::{LoadFailure, LoadOptions, label_of, load_clips, motion_files, read_labels};
+use crate::motion::{LoadError, split_clip_path};
 use crate::search::index::FirstPass;
 use crate::search::{IndexParams, MotionFeatures, SearchIndex};
 use rayon::prelude::*;
@@ -19,16 +19,17 @@ use std::time::UNIX_EPOCH;
 /// A stored first-pass table and the paths of its motions, in its order.
 type StoredTable = (Vec<PathBuf>, FirstPass);
 
-/// What to do with one file.
+/// What to do with one file (its entries: one per clip, several for a file of several
+/// animations).
 enum Plan {
-    Reuse(Entry),
+    Reuse(Vec<Entry>),
     KnownFailure(Failed),
     Parse(PathBuf, u64, u64),
 }
 
 /// What became of one file.
 enum Outcome {
-    Loaded(Entry),
+    Loaded(Vec<Entry>),
     Failed(Failed),
 }
 
@@ -183,13 +184,16 @@ fn stat(path: &Path) -> Option<(u64, u64)> {
 /// time are unchanged; everything else is parsed. Stored files no longer listed are dropped.
 /// Also returns the stored first-pass table with the paths of the motions it was built from.
 fn plan(files: &[PathBuf], old: Option<Stored>) -> (Plans, Option<StoredTable>) {
-    let mut by_path: HashMap<PathBuf, Entry> = HashMap::new();
+    let mut by_path: HashMap<PathBuf, Vec<Entry>> = HashMap::new();
     let mut failed_before: HashMap<PathBuf, (u64, u64, LoadError)> = HashMap::new();
     let mut table = None;
     if let Some(p) = old {
         table = Some((p.entries.iter().map(|e| e.path.clone()).collect(), p.table));
         for e in p.entries {
-            by_path.insert(e.path.clone(), e);
+            by_path
+                .entry(split_clip_path(&e.path).0)
+                .or_default()
+                .push(e);
         }
         for (path, size, modified, error) in p.header.failed {
             failed_before.insert(path, (size, modified, error));
@@ -199,7 +203,12 @@ fn plan(files: &[PathBuf], old: Option<Stored>) -> (Plans, Option<StoredTable>) 
     for path in files {
         let (size, modified) = stat(path).unwrap_or((0, 0));
         plans.push(match (by_path.remove(path), failed_before.remove(path)) {
-            (Some(e), _) if e.size == size && e.modified_ns == modified => Plan::Reuse(e),
+            (Some(e), _)
+                if e.iter()
+                    .all(|e| e.size == size && e.modified_ns == modified) =>
+            {
+                Plan::Reuse(e)
+            }
             (None, Some((s, m, error))) if s == size && m == modified => {
                 Plan::KnownFailure((path.clone(), size, modified, error))
             }
@@ -232,18 +241,23 @@ fn carry_out(
             Plan::Reuse(e) => Outcome::Loaded(e),
             Plan::KnownFailure(failed) => Outcome::Failed(failed),
             Plan::Parse(path, size, modified) => {
-                let clip = load_clip(&path, options);
+                let clips = load_clips(&path, options);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, to_parse);
-                match clip {
-                    Ok(clip) => Outcome::Loaded(Entry {
-                        path,
-                        size,
-                        modified_ns: modified,
-                        frames: clip.motion.frame_count(),
-                        frame_time_secs: clip.motion.frame_time_secs,
-                        curves: clip.curves,
-                        features: None,
-                    }),
+                match clips {
+                    Ok(clips) => Outcome::Loaded(
+                        clips
+                            .into_iter()
+                            .map(|clip| Entry {
+                                path: clip.motion.source.clone(),
+                                size,
+                                modified_ns: modified,
+                                frames: clip.motion.frame_count(),
+                                frame_time_secs: clip.motion.frame_time_secs,
+                                curves: clip.curves,
+                                features: None,
+                            })
+                            .collect(),
+                    ),
                     Err(e) => Outcome::Failed((path, size, modified, e)),
                 }
             }
@@ -256,7 +270,7 @@ fn carry_out(
     };
     for r in results {
         match r {
-            Outcome::Loaded(e) => loaded.entries.push(e),
+            Outcome::Loaded(e) => loaded.entries.extend(e),
             Outcome::Failed((path, size, modified, error)) => {
                 loaded.failures.push(LoadFailure {
                     file: path.clone(),
@@ -312,7 +326,7 @@ pub(super) fn labels_of_paths(paths: &[PathBuf]) -> Vec<Option<String>> {
                 .entry(folder.clone())
                 .or_insert_with(|| read_labels(&folder));
             let name = path.file_name()?.to_string_lossy().to_string();
-            map.get(&name).cloned()
+            label_of(map, &name)
         })
         .collect()
 }

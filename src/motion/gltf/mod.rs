@@ -1,0 +1,323 @@
+//! glTF 2.0 skeletal animation (`.glb`, `.gltf` with external or embedded buffers) through the
+//! `gltf` crate's validated document; the buffers and accessors are read here with every
+//! length checked against the bytes present.
+//!
+//! The skeleton is the joints of the file's skins, else the node trees under the animated
+//! nodes (cameras, lights and meshes left out). Each animation is one clip: its channels are
+//! sampled (LINEAR, with quaternions by slerp; STEP; CUBICSPLINE as the glTF specification's
+//! Hermite spline, quaternions normalised) at the keys' own rate when they lie on a regular grid,
+//! else at 30 fps (or the rate asked for), from the first key to the last, and every joint's
+//! world pose becomes the motion's channels ([`super::sampled`]).
+
+mod data;
+mod tracks;
+
+use super::error::LoadErrorKind;
+use super::sampled::{
+    JointTree, MotionBuilder, WorldPose, check_size, clip_source, frame_count, unique_names,
+};
+use super::{Motion, MotionFormat};
+use ::gltf::Document;
+use ::gltf::animation::Property;
+use data::{buffers, check_json};
+use glam::{DMat4, DQuat, DVec3};
+use std::path::{Path, PathBuf};
+use tracks::{Track, evaluate, key_rate, tracks};
+
+/// The rate of keys that lie on no regular grid.
+pub const DEFAULT_FPS: f64 = 30.0;
+
+fn malformed(message: impl Into<String>) -> LoadErrorKind {
+    LoadErrorKind::Malformed {
+        format: "glTF".into(),
+        message: message.into(),
+    }
+}
+
+/// Every clip of a glTF file held in memory as `bytes` (external buffers are read beside
+/// `path`); `fps` overrides the sampling rate.
+pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>, LoadErrorKind> {
+    let file = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
+    check_json(file.document.as_json())?;
+    let buffers = buffers(path, &file.document, file.blob.as_deref())?;
+    let input_bytes = bytes.len() + buffers.iter().map(Vec::len).sum::<usize>();
+    let nodes = Nodes::of(&file.document)?;
+    let tree = skeleton(&file.document, &nodes)?;
+    let mut clips = Vec::new();
+    let mut names: Vec<(usize, String)> = Vec::new();
+    for animation in file.document.animations() {
+        let tracks = tracks(&animation, &buffers)?;
+        if tracks.is_empty() {
+            continue;
+        }
+        names.push((
+            animation.index(),
+            animation.name().unwrap_or("").to_string(),
+        ));
+        clips.push(tracks);
+    }
+    if clips.is_empty() {
+        return Err(LoadErrorKind::NoAnimation {
+            detail: format!(
+                "{} animations, none moving a node",
+                file.document.animations().count()
+            ),
+        });
+    }
+    let raw: Vec<&str> = names.iter().map(|(_, n)| n.as_str()).collect();
+    let names = unique_names(&raw, |i| {
+        format!("animation {}", names.get(i).map_or(i, |(index, _)| *index))
+    });
+    let several = clips.len() > 1;
+    clips
+        .iter()
+        .zip(&names)
+        .map(|(tracks, name)| {
+            let source = clip_source(path, name, several);
+            sample(source, &nodes, &tree, tracks, fps, input_bytes)
+        })
+        .collect()
+}
+
+/// The node hierarchy: each node's parent, its rest transform, and an order parents first.
+struct Nodes {
+    parents: Vec<Option<usize>>,
+    rest: Vec<Trs>,
+    order: Vec<usize>,
+    names: Vec<String>,
+    leaf_object: Vec<bool>,
+}
+
+/// A translation, rotation and scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Trs {
+    t: DVec3,
+    r: DQuat,
+    s: DVec3,
+}
+
+impl Trs {
+    fn matrix(self) -> DMat4 {
+        DMat4::from_scale_rotation_translation(self.s, self.r, self.t)
+    }
+}
+
+impl Nodes {
+    fn of(doc: &Document) -> Result<Self, LoadErrorKind> {
+        let n = doc.nodes().count();
+        let mut parents = vec![None; n];
+        for node in doc.nodes() {
+            for child in node.children() {
+                if let Some(slot) = parents.get_mut(child.index()) {
+                    *slot = Some(node.index());
+                }
+            }
+        }
+        let (order, _) = super::sampled::parents_first(&parents)
+            .ok_or_else(|| malformed("the node hierarchy has a cycle"))?;
+        let rest = doc
+            .nodes()
+            .map(|node| {
+                let (t, r, s) = node.transform().decomposed();
+                Trs {
+                    t: DVec3::new(t[0].into(), t[1].into(), t[2].into()),
+                    r: quat([r[0].into(), r[1].into(), r[2].into(), r[3].into()]),
+                    s: DVec3::new(s[0].into(), s[1].into(), s[2].into()),
+                }
+            })
+            .collect();
+        let names = doc
+            .nodes()
+            .map(|node| {
+                node.name()
+                    .map_or_else(|| format!("node {}", node.index()), str::to_string)
+            })
+            .collect();
+        let leaf_object = doc
+            .nodes()
+            .map(|node| {
+                node.children().count() == 0 && (node.mesh().is_some() || node.camera().is_some())
+            })
+            .collect();
+        Ok(Self {
+            parents,
+            rest,
+            order,
+            names,
+            leaf_object,
+        })
+    }
+
+    fn is_ancestor(&self, ancestor: usize, node: usize) -> bool {
+        let mut current = self.parents.get(node).copied().flatten();
+        let mut steps = 0;
+        while let Some(index) = current {
+            if index == ancestor {
+                return true;
+            }
+            steps += 1;
+            if steps > self.parents.len() {
+                return false;
+            }
+            current = self.parents.get(index).copied().flatten();
+        }
+        false
+    }
+}
+
+/// A glTF quaternion (x, y, z, w), normalised; the identity for a zero one.
+fn quat(q: [f64; 4]) -> DQuat {
+    let q = DQuat::from_xyzw(q[0], q[1], q[2], q[3]);
+    if q.length_squared() > 0.0 && q.is_finite() {
+        q.normalize()
+    } else {
+        DQuat::IDENTITY
+    }
+}
+
+/// The joints: the skins' joints, else every node under the topmost animated nodes; as a tree
+/// (each joint's parent its nearest ancestor among them), parents first. Also the node of each.
+fn skeleton(doc: &Document, nodes: &Nodes) -> Result<(JointTree, Vec<usize>), LoadErrorKind> {
+    let n = nodes.parents.len();
+    let mut chosen = vec![false; n];
+    for skin in doc.skins() {
+        for joint in skin.joints() {
+            if let Some(c) = chosen.get_mut(joint.index()) {
+                *c = true;
+            }
+        }
+    }
+    if !chosen.contains(&true) {
+        let mut animated = vec![false; n];
+        for animation in doc.animations() {
+            for channel in animation.channels() {
+                if channel.target().property() != Property::MorphTargetWeights
+                    && let Some(a) = animated.get_mut(channel.target().node().index())
+                {
+                    *a = true;
+                }
+            }
+        }
+        let tops: Vec<usize> = (0..n)
+            .filter(|&i| animated.get(i) == Some(&true))
+            .filter(|&i| !(0..n).any(|a| animated.get(a) == Some(&true) && nodes.is_ancestor(a, i)))
+            .collect();
+        for i in 0..n {
+            let under = tops.iter().any(|&t| t == i || nodes.is_ancestor(t, i));
+            if under
+                && !nodes.leaf_object.get(i).copied().unwrap_or(false)
+                && let Some(c) = chosen.get_mut(i)
+            {
+                *c = true;
+            }
+        }
+    }
+    let joints: Vec<usize> = nodes
+        .order
+        .iter()
+        .copied()
+        .filter(|&i| chosen.get(i) == Some(&true))
+        .collect();
+    if joints.is_empty() {
+        return Err(LoadErrorKind::NoAnimation {
+            detail: "no skin joints and no animated node".into(),
+        });
+    }
+    let parents = joints
+        .iter()
+        .map(|&node| {
+            let mut current = nodes.parents.get(node).copied().flatten();
+            while let Some(p) = current {
+                if let Some(at) = joints.iter().position(|&j| j == p) {
+                    return Some(at);
+                }
+                current = nodes.parents.get(p).copied().flatten();
+            }
+            None
+        })
+        .collect();
+    let names = joints
+        .iter()
+        .map(|&i| nodes.names.get(i).cloned().unwrap_or_default())
+        .collect();
+    Ok((JointTree { names, parents }, joints))
+}
+
+/// Samples one animation into a motion of the skeleton's joints.
+fn sample(
+    source: PathBuf,
+    nodes: &Nodes,
+    (tree, joints): &(JointTree, Vec<usize>),
+    tracks: &[Track],
+    fps: Option<f64>,
+    input_bytes: usize,
+) -> Result<Motion, LoadErrorKind> {
+    let fps = fps
+        .filter(|f| f.is_finite() && *f > 0.0)
+        .or_else(|| key_rate(tracks))
+        .unwrap_or(DEFAULT_FPS);
+    let start = tracks
+        .iter()
+        .filter_map(|t| t.times.first())
+        .fold(f64::INFINITY, |a, &b| a.min(b));
+    let end = tracks
+        .iter()
+        .filter_map(|t| t.times.last())
+        .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+    let frames = frame_count(end - start, fps);
+    check_size(frames, tree.names.len(), input_bytes)?;
+    let frames = usize::try_from(frames).unwrap_or(usize::MAX);
+    let mut motion = MotionBuilder::new(tree, frames);
+    let mut poses = Vec::with_capacity(tree.names.len());
+    let mut local = nodes.rest.clone();
+    let mut world = vec![DMat4::IDENTITY; local.len()];
+    for frame in 0..frames {
+        let time = start + frame as f64 / fps;
+        for track in tracks {
+            let Some(trs) = local.get_mut(track.node) else {
+                continue;
+            };
+            match track.property {
+                Property::Translation => {
+                    let v = evaluate(track, time, 3);
+                    trs.t = DVec3::new(v[0], v[1], v[2]);
+                }
+                Property::Rotation => {
+                    let v = evaluate(track, time, 4);
+                    trs.r = quat([v[0], v[1], v[2], v[3]]);
+                }
+                Property::Scale => {
+                    let v = evaluate(track, time, 3);
+                    trs.s = DVec3::new(v[0], v[1], v[2]);
+                }
+                Property::MorphTargetWeights => {}
+            }
+        }
+        for &node in &nodes.order {
+            let parent = nodes.parents.get(node).copied().flatten();
+            let parent_world = parent
+                .and_then(|p| world.get(p))
+                .copied()
+                .unwrap_or(DMat4::IDENTITY);
+            let own = local.get(node).map_or(DMat4::IDENTITY, |t| t.matrix());
+            if let Some(w) = world.get_mut(node) {
+                *w = parent_world * own;
+            }
+        }
+        for &node in joints {
+            let m = world.get(node).copied().unwrap_or(DMat4::IDENTITY);
+            let (_, rotation, position) = m.to_scale_rotation_translation();
+            poses.push(WorldPose {
+                position,
+                rotation: if rotation.is_finite() {
+                    rotation.normalize()
+                } else {
+                    DQuat::IDENTITY
+                },
+            });
+        }
+        motion.push_frame(&poses);
+        poses.clear();
+    }
+    motion.finish(source, MotionFormat::Gltf, 1.0 / fps)
+}
