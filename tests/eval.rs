@@ -206,6 +206,31 @@ fn evaluate_scores_the_demo_library() {
     );
 }
 
+/// A folder with one broken file: `evaluate` scores the rest, names the broken file and the
+/// counts on stderr, keeps stdout to the answer, and exits 1.
+#[test]
+fn evaluate_on_a_folder_with_a_broken_file_exits_1_and_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    for entry in std::fs::read_dir(&demo).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, dir.path().join(path.file_name().unwrap())).unwrap();
+    }
+    let broken = dir.path().join("walk_normal_001.bvh");
+    let text = std::fs::read_to_string(&broken).unwrap();
+    std::fs::write(&broken, &text[..text.len() / 2]).unwrap();
+    let (code, stdout, stderr) =
+        common::mocurve(&["evaluate", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("walk_normal_001.bvh"), "{stderr}");
+    assert!(
+        stderr.contains("evaluated 34 labelled clips; 1 input file failed"),
+        "{stderr}"
+    );
+    let scores: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(scores.as_array().unwrap().len(), 6);
+}
+
 fn evaluate_json(dir: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
     let mut args = vec!["evaluate", dir.to_str().unwrap(), "--json"];
     args.extend_from_slice(extra);

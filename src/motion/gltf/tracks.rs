@@ -74,9 +74,13 @@ pub(super) fn key_rate(tracks: &[Track]) -> Option<f64> {
     if !(dt.is_finite() && dt > 0.0) {
         return None;
     }
-    let on_grid = tracks.iter().flat_map(|t| &t.times).all(|&time| {
-        let k = (time - first) / dt;
-        (k - k.round()).abs() < 0.01
+    // Every key on the grid, and every step between keys a whole number of steps, at least
+    // one (keys squeezed together by a far last key are no grid).
+    let on_grid = tracks.iter().all(|t| {
+        t.times.iter().all(|&time| {
+            let k = (time - first) / dt;
+            (k - k.round()).abs() < 0.01
+        }) && t.times.windows(2).all(|w| (w[1] - w[0]) / dt > 0.99)
     });
     if !on_grid {
         return None;
