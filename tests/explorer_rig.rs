@@ -968,3 +968,36 @@ fn a_folder_of_glb_files_lists_plays_queries_and_exports_as_bvh() {
         }
     }
 }
+
+/// A file of another exporter than Blender (Maya's FBX of a humanoid, committed under
+/// tests/data/exporters): listed with its frames and rate, its skeleton drawn with the 14-joint
+/// model's bones in colour (the snapshot, looked at: a running figure, arms and legs coloured
+/// like their curves, the rig's foot and knee controls in grey).
+#[test]
+fn a_maya_fbx_opens_with_its_skeleton_and_curves() {
+    let cache = tempfile::tempdir().unwrap();
+    let (opener, _) = opener(Vec::new());
+    // A folder of the same path on every machine, so that the snapshot's layout (the path
+    // shown in the library panel and the status line) is the same.
+    let folder = std::env::temp_dir().join("mocurve-test-exporters");
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).unwrap();
+    let name = "maya_kenney_character_7700_binary.fbx";
+    std::fs::copy(
+        common::test_data().join("exporters").join(name),
+        folder.join(name),
+    )
+    .unwrap();
+    let mut harness = harness(Source::Path(folder.clone()), Some(cache.path()), opener);
+    let library = harness.state().explorer.library().unwrap();
+    assert_eq!(library.clips.len(), 1);
+    let info = library.clips.info(0).unwrap();
+    assert_eq!(info.name, "maya_kenney_character_7700_binary.fbx");
+    assert_eq!(info.frames, 21);
+    harness.get_by_label_contains("Motion: maya_kenney_character_7700_binary.fbx");
+    for bone in mocurve::curve::DEFAULT_BONE_NAMES {
+        harness.get_by_role_and_label(Role::CheckBox, bone);
+    }
+    harness.snapshot("explorer_maya_fbx");
+    let _ = std::fs::remove_dir_all(&folder);
+}
