@@ -305,3 +305,101 @@ fn mixamo_and_ue4_names_in_a_glb_map_to_the_14_joints() {
         assert!(d < F32_DEG, "{}: {d}", path.display());
     }
 }
+
+/// A file of two animations through the feature index and the command line: both clips are
+/// entries (reused as such when the file is unchanged, parsed again when it changes), their
+/// labels come from the file's row, and `query --query FILE#NAME` leaves that clip out and finds
+/// the other half of the take.
+#[test]
+fn a_file_of_two_animations_through_the_index_and_the_query_command() {
+    use mocurve::library::cache::FeatureCache;
+    use mocurve::search::IndexParams;
+    let bvh = bvh_clip();
+    let frames = bvh.motion.frame_count();
+    let data = tempfile::tempdir().unwrap();
+    let cache_dir = tempfile::tempdir().unwrap();
+    let clips = [
+        GltfClip {
+            name: "a",
+            frames: 0..frames / 2,
+            interpolation: "LINEAR",
+        },
+        GltfClip {
+            name: "b",
+            frames: frames / 2..frames,
+            interpolation: "LINEAR",
+        },
+    ];
+    let path = data.path().join("take.glb");
+    std::fs::write(&path, write(&bvh.motion, &clips, Storage::Glb).0).unwrap();
+    std::fs::copy(source_bvh(), data.path().join("take.bvh")).unwrap();
+    std::fs::write(
+        data.path().join("labels.csv"),
+        "file,content\ntake.glb,guide\n",
+    )
+    .unwrap();
+    let cache = FeatureCache::new(cache_dir.path());
+    let params = IndexParams::default();
+    let open = || {
+        cache
+            .open(data.path(), &LoadOptions::default(), params)
+            .unwrap()
+    };
+    let cold = open();
+    let names: Vec<String> = cold
+        .entries
+        .iter()
+        .map(|e| e.path.file_name().unwrap().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(names, ["take.bvh", "take.glb#a", "take.glb#b"]);
+    assert_eq!(
+        cold.labels,
+        [None, Some("guide".into()), Some("guide".into())]
+    );
+    assert_eq!((cold.report.parsed, cold.report.reused), (2, 0));
+    let warm = open();
+    assert_eq!((warm.report.parsed, warm.report.reused), (0, 2));
+    assert_eq!(warm.entries, cold.entries);
+    assert_eq!(warm.index, cold.index);
+    // The file rewritten with one animation: one clip, named as the file.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    std::fs::write(&path, write(&bvh.motion, &clips[..1], Storage::Glb).0).unwrap();
+    let changed = open();
+    assert_eq!(changed.report.parsed, 1);
+    let names: Vec<_> = changed.entries.iter().map(|e| e.path.clone()).collect();
+    assert_eq!(names, [data.path().join("take.bvh"), path.clone()]);
+
+    std::fs::write(&path, write(&bvh.motion, &clips, Storage::Glb).0).unwrap();
+    let query = format!("{}#b", path.display());
+    let (code, stdout, stderr) = common::mocurve(&[
+        "query",
+        "--library",
+        data.path().to_str().unwrap(),
+        "--query",
+        &query,
+        "--no-cache",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let files: Vec<&str> = report["matches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["file"].as_str().unwrap())
+        .collect();
+    assert_eq!(files.len(), 2, "{files:?}");
+    assert!(!files.iter().any(|f| f.ends_with("#b")), "{files:?}");
+    let (code, _, stderr) = common::mocurve(&["inspect", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, _, stderr) = common::mocurve(&[
+        "query",
+        "--library",
+        data.path().to_str().unwrap(),
+        "--query",
+        path.to_str().unwrap(),
+        "--no-cache",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("2 animations (a, b)"), "{stderr}");
+}
