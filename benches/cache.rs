@@ -1,6 +1,7 @@
-//! The feature index: opening ../shared/mocap (178 clips, every subfolder) cold (no index:
-//! parse every file, build the features, write the index) against warm (index present and
-//! current: stat the files, read and check the index). `cargo bench --bench cache`.
+//! The feature index: opening ../shared/mocap (240 clips since FBX and glTF are read: 178 BVH,
+//! 31 FBX, 31 GLB; every subfolder) cold (no index: parse every file, build the features,
+//! write the index) against warm (index present and current: stat the files, read and check the
+//! index). `cargo bench --bench cache`.
 
 #![allow(
     clippy::unwrap_used,

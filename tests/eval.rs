@@ -231,6 +231,35 @@ fn evaluate_on_a_folder_with_a_broken_file_exits_1_and_names_it() {
     assert_eq!(scores.as_array().unwrap().len(), 6);
 }
 
+/// Every batch command that reads a folder through the same loader says what it skipped and
+/// exits 1: export-curves writes the clips that loaded.
+#[test]
+fn export_curves_on_a_folder_with_a_broken_file_exits_1_and_writes_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo");
+    for name in [
+        "walk_normal_001.bvh",
+        "run_normal_001.bvh",
+        "bow_big_001.bvh",
+    ] {
+        std::fs::copy(demo.join(name), dir.path().join(name)).unwrap();
+    }
+    std::fs::write(dir.path().join("broken.glb"), b"glTF not really").unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let npy = out.path().join("curves.npy");
+    let (code, _, stderr) = common::mocurve(&[
+        "export-curves",
+        dir.path().to_str().unwrap(),
+        "--out",
+        npy.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("broken.glb"), "{stderr}");
+    assert!(stderr.contains("3 clips loaded, 1 file failed"), "{stderr}");
+    let set = mocurve::cli::curves_io::read_npy(&npy).unwrap();
+    assert_eq!(set.motions(), 3);
+}
+
 fn evaluate_json(dir: &Path, extra: &[&str]) -> Vec<serde_json::Value> {
     let mut args = vec!["evaluate", dir.to_str().unwrap(), "--json"];
     args.extend_from_slice(extra);

@@ -83,6 +83,18 @@ impl Command {
     /// Runs a command other than `gui` (which the binary opens), writing its output to `out`;
     /// returns the exit code (0, or 1 when some inputs failed).
     pub fn run(&self, out: &mut dyn Write) -> Result<u8, CliError> {
+        SKIPPED.with(|s| s.set(0));
+        let code = self.run_command(out)?;
+        // Inputs that batch commands skipped (load_clips named each on stderr) make it 1.
+        let skipped = SKIPPED.with(|s| s.replace(0));
+        Ok(if code == EXIT_OK && skipped > 0 {
+            EXIT_SOME_FAILED
+        } else {
+            code
+        })
+    }
+
+    fn run_command(&self, out: &mut dyn Write) -> Result<u8, CliError> {
         match self {
             Command::Gui(_) => Err(CliError::usage("the explorer is opened by the binary")),
             Command::Experiment(c) => c.run(out),
@@ -257,7 +269,14 @@ impl ValueEnum for crate::eval::dataset::SetKind {
     }
 }
 
-/// Loads the clips of `dir`, reporting the files skipped on stderr; an error when none loaded.
+thread_local! {
+    /// The input files the command running on this thread skipped (see [`load_clips`]).
+    static SKIPPED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Loads the clips of `dir`, reporting the files skipped on stderr, and how many clips loaded
+/// and how many files failed; an error when none loaded. A command that skipped files exits 1
+/// ([`Command::run`]).
 pub fn load_clips(dir: &Path, options: &LoadOptions) -> Result<Library, CliError> {
     if !dir.exists() {
         return Err(CliError::usage(format!(
@@ -268,6 +287,16 @@ pub fn load_clips(dir: &Path, options: &LoadOptions) -> Result<Library, CliError
     let library = Library::load(dir, options, &|_| {});
     for failure in &library.failures {
         eprintln!("mocurve: skipped {}", failure.error);
+    }
+    if !library.failures.is_empty() {
+        eprintln!(
+            "mocurve: {}: {} clips loaded, {} file{} failed",
+            dir.display(),
+            library.clips.len(),
+            library.failures.len(),
+            if library.failures.len() == 1 { "" } else { "s" }
+        );
+        SKIPPED.with(|s| s.set(s.get() + library.failures.len()));
     }
     if library.clips.is_empty() {
         return Err(CliError::usage(format!(
