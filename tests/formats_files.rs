@@ -390,8 +390,18 @@ fn a_file_of_two_animations_through_the_index_and_the_query_command() {
         .collect();
     assert_eq!(files.len(), 2, "{files:?}");
     assert!(!files.iter().any(|f| f.ends_with("#b")), "{files:?}");
-    let (code, _, stderr) = common::mocurve(&["inspect", path.to_str().unwrap()]);
+    let (code, stdout, stderr) = common::mocurve(&["inspect", path.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("take.glb#a") && stdout.contains("take.glb#b"),
+        "{stdout}"
+    );
+    let (code, stdout, stderr) = common::mocurve(&["inspect", "--json", &query]);
+    assert_eq!(code, 0, "{stderr}");
+    let records: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(records.as_array().unwrap().len(), 1);
+    assert_eq!(records[0]["file"], query.as_str());
+    assert_eq!(records[0]["format"], "gltf");
     let (code, _, stderr) = common::mocurve(&[
         "query",
         "--library",

@@ -1,9 +1,9 @@
 //! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
 
-use super::clip::{Clip, LoadOptions, load_clips};
+use super::clip::{Clip, LoadOptions, load_clip, load_clips};
 use super::labels::{label_of, read_labels};
-use crate::motion::is_motion_file;
 use crate::motion::{LoadError, LoadErrorKind, parse_bvh_text};
+use crate::motion::{is_motion_file, split_clip_path};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -42,9 +42,10 @@ pub struct Library {
 }
 
 /// The motion files under a path (a file is its own list), sorted, recursively: `.bvh`,
-/// `.amc` (their `.asf` skeletons are found by each AMC), `.fbx`, `.glb` and `.gltf`.
+/// `.amc` (their `.asf` skeletons are found by each AMC), `.fbx`, `.glb` and `.gltf`; a clip
+/// path `FILE#NAME` is its own list.
 pub fn motion_files(path: &Path) -> Result<Vec<PathBuf>, LoadError> {
-    if path.is_file() {
+    if path.is_file() || split_clip_path(path).1.is_some() {
         return Ok(vec![path.to_path_buf()]);
     }
     let mut files = Vec::new();
@@ -173,7 +174,11 @@ impl Library {
             .par_iter()
             .map(|file| {
                 let folder = file.parent().unwrap_or(Path::new(""));
-                let result = load_clips(file, options).map(|clips| {
+                let result = match split_clip_path(file).1 {
+                    Some(_) => load_clip(file, options).map(|clip| vec![clip]),
+                    None => load_clips(file, options),
+                };
+                let result = result.map(|clips| {
                     clips
                         .into_iter()
                         .map(|mut clip| {
