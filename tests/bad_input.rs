@@ -143,6 +143,12 @@ fn each_bad_file_gives_its_typed_error_at_its_line() {
         Some(1),
         |k| matches!(k, K::Syntax { found, .. } if found.len() < 100),
     );
+    // Found by the gltf fuzz target: a GLB whose header declares fewer bytes than itself.
+    check(
+        "glb_short_length.glb",
+        None,
+        |k| matches!(k, K::Malformed { message, .. } if message.contains("fewer than")),
+    );
     check("zero_length_bones.bvh", None, |k| {
         matches!(k, K::ZeroLengthBone { .. })
     });
@@ -179,7 +185,7 @@ fn the_corpus_has_every_file_covered() {
         .filter_map(|e| e.ok())
         .filter(|e| {
             let p = e.path();
-            p.extension().is_some_and(|x| x == "bvh" || x == "amc")
+            mocurve::motion::is_motion_file(&p)
         })
         .count();
     assert!(motion_files >= 20, "{motion_files} bad files");

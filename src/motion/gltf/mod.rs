@@ -37,6 +37,7 @@ fn malformed(message: impl Into<String>) -> LoadErrorKind {
 /// Every clip of a glTF file held in memory as `bytes` (external buffers are read beside
 /// `path`); `fps` overrides the sampling rate.
 pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>, LoadErrorKind> {
+    check_glb_header(bytes)?;
     let file = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
     check_json(file.document.as_json())?;
     let buffers = buffers(path, &file.document, file.blob.as_deref())?;
@@ -77,6 +78,25 @@ pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>,
             sample(source, &nodes, &tree, tracks, fps, input_bytes)
         })
         .collect()
+}
+
+/// A GLB's declared length covers at least its own 12-byte header (the crate subtracts it
+/// unchecked; found by the fuzzer).
+fn check_glb_header(bytes: &[u8]) -> Result<(), LoadErrorKind> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let length = bytes
+        .get(8..12)
+        .and_then(|b| <[u8; 4]>::try_from(b).ok())
+        .map(u32::from_le_bytes)
+        .ok_or_else(|| malformed("GLB header truncated"))?;
+    if length < 12 {
+        return Err(malformed(format!(
+            "GLB header declares {length} bytes, fewer than the header's 12"
+        )));
+    }
+    Ok(())
 }
 
 /// The node hierarchy: each node's parent, its rest transform, and an order parents first.
