@@ -265,3 +265,39 @@ fn a_file_of_one_stack_is_one_clip_named_as_the_file() {
         "a single stack keeps the file's name"
     );
 }
+
+/// ASCII FBX 7.4 from Maya with a HumanIK rig (`Character1_LeftUpLeg`, ...), in its T-pose:
+/// read, mapped to the 14 joints, the arms out level (upper arms at 90° to the trunk) and the
+/// legs straight down (thighs at 180°).
+#[test]
+fn an_ascii_fbx_of_a_humanik_rig_maps_and_stands_in_its_t_pose() {
+    let path = common::test_data().join("exporters/maya_human_ik_7400_ascii.fbx");
+    assert!(
+        std::fs::read(&path)
+            .unwrap()
+            .starts_with(b"; FBX 7.4.0 project file")
+    );
+    let clip = load_clip(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(clip.motion.format, MotionFormat::Fbx);
+    assert_eq!(clip.motion.skeleton.joints.len(), 62);
+    let described = clip.mapping.describe(&clip.motion.skeleton);
+    assert!(
+        described
+            .iter()
+            .any(|(j, n)| *j == CanonicalJoint::LHip && n == "Character1_LeftUpLeg"),
+        "{described:?}"
+    );
+    for (curve, angle) in [
+        ("l_upper_arm", 90.0),
+        ("r_upper_arm", 90.0),
+        ("l_thigh", 180.0),
+        ("r_thigh", 180.0),
+    ] {
+        let values = clip.curves.by_name(curve).unwrap();
+        assert!(
+            values.iter().all(|v| (v - angle).abs() < 0.5),
+            "{curve}: {:?}",
+            &values[..3]
+        );
+    }
+}

@@ -3,7 +3,7 @@
 //! the shoulders.
 //!
 //! Names are read case-insensitively, split on separators and camelCase, with namespace
-//! (`mixamorig:`) and rig prefixes (`Bip01`, `CC_Base_`) dropped and the side marker (`Left`,
+//! (`mixamorig:`) and rig prefixes (`Bip01`, `CC_Base_`, HumanIK's `Character1_`) dropped and the side marker (`Left`,
 //! `L`, `_l`, a leading `l` as in ASF `lfemur`) taken out. Twist, roll, share, helper and end
 //! bones are never chosen. The elbow and the knee are found by name; the wrist (ankle) is the
 //! nearest wrist-named (ankle-named) descendant of the elbow (knee), and the shoulder (hip) is
@@ -294,12 +294,19 @@ fn words(name: &str) -> Vec<String> {
     out
 }
 
+/// HumanIK's character prefix (`Character1_LeftUpLeg` in Maya's and MotionBuilder's files).
+fn is_character_prefix(token: &str) -> bool {
+    token
+        .strip_prefix("character")
+        .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
+}
+
 fn read_name(name: &str) -> NameParts {
     // Namespace prefixes such as `mixamorig:` end at the last colon.
     let local = name.rsplit(':').next().unwrap_or(name);
     let mut tokens: Vec<String> = words(local)
         .into_iter()
-        .filter(|t| !PREFIX_TOKENS.contains(&t.as_str()))
+        .filter(|t| !PREFIX_TOKENS.contains(&t.as_str()) && !is_character_prefix(t))
         .collect();
     let mut side = None;
     if let Some(pos) = tokens
@@ -579,6 +586,15 @@ mod tests {
             ("LForeArm", Some(Side::Left), "forearm", false),
             ("RFingers", Some(Side::Right), "fingers", false),
             ("HIPS", None, "hips", false),
+            ("Character1_LeftUpLeg", Some(Side::Left), "upleg", false),
+            (
+                "Character12_RightForeArm",
+                Some(Side::Right),
+                "forearm",
+                false,
+            ),
+            ("thigh_l", Some(Side::Left), "thigh", false),
+            ("lowerarm_r", Some(Side::Right), "lowerarm", false),
         ];
         for (name, side, base, aux) in cases {
             let parts = read_name(name);
