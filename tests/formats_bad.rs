@@ -163,3 +163,30 @@ fn truncated_and_byte_flipped_copies_give_a_clip_or_a_typed_error() {
         eprintln!("{name}: {loaded} of 20 damaged copies still load, {failed} refused");
     }
 }
+
+/// What a person reads: a cut GLB says it is truncated, bytes that are no GLB say so (not a
+/// JSON parser's complaint), an FBX cut short says so too.
+#[test]
+fn truncated_and_foreign_files_say_what_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = mesh_only_glb();
+    let cut = dir.path().join("cut.glb");
+    std::fs::write(&cut, &glb[..glb.len() - 8]).unwrap();
+    let garbage = dir.path().join("garbage.glb");
+    std::fs::write(&garbage, [0x8b, 0x1f, 0x00, 0x08, 0x42, 0x42, 0x42, 0x42]).unwrap();
+    let fbx = dir.path().join("cut.fbx");
+    let maya =
+        std::fs::read(common::test_data().join("exporters/maya_kenney_character_7700_binary.fbx"))
+            .unwrap();
+    std::fs::write(&fbx, &maya[..maya.len() / 2]).unwrap();
+    for (path, words) in [
+        (&cut, "truncated: the GLB header declares"),
+        (&garbage, "no GLB header"),
+        (&fbx, "Truncated file"),
+    ] {
+        let error = load_clip(path, &LoadOptions::default()).unwrap_err();
+        let text = error.to_string();
+        assert!(text.contains(words), "{text}");
+        assert!(text.contains(&path.display().to_string()), "{text}");
+    }
+}

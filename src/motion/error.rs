@@ -55,7 +55,8 @@ pub enum LoadErrorKind {
     #[error("bone {bone} has zero length in frame {frame}")]
     ZeroLengthBone { bone: String, frame: usize },
     #[error(
-        "incomplete joint mapping: missing {}; the clip's joints are: {}",
+        "incomplete joint mapping: missing {}; the clip's joints are: {} (name them with \
+         --mapping FILE, or in the explorer's View > Rig hierarchy on a clip of the same rig)",
         missing.join(", "),
         joints.join(", ")
     )]

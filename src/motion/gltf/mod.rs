@@ -37,7 +37,7 @@ fn malformed(message: impl Into<String>) -> LoadErrorKind {
 /// Every clip of a glTF file held in memory as `bytes` (external buffers are read beside
 /// `path`); `fps` overrides the sampling rate.
 pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>, LoadErrorKind> {
-    check_glb_header(bytes)?;
+    check_glb_header(path, bytes)?;
     let file = ::gltf::Gltf::from_slice(bytes).map_err(|e| malformed(e.to_string()))?;
     check_json(file.document.as_json())?;
     let buffers = buffers(path, &file.document, file.blob.as_deref())?;
@@ -80,10 +80,19 @@ pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>,
         .collect()
 }
 
-/// A GLB's declared length covers at least its own 12-byte header (the crate subtracts it
-/// unchecked; found by the fuzzer).
-fn check_glb_header(bytes: &[u8]) -> Result<(), LoadErrorKind> {
+/// A GLB's header, checked before the crate reads it: the magic (a `.glb` without it is no GLB,
+/// rather than JSON that does not parse), a declared length of at least its own 12 bytes (the
+/// crate subtracts it unchecked; found by the fuzzer) and no more than the file holds.
+fn check_glb_header(path: &Path, bytes: &[u8]) -> Result<(), LoadErrorKind> {
     if !bytes.starts_with(b"glTF") {
+        let glb = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+        if glb && !bytes.trim_ascii_start().starts_with(b"{") {
+            return Err(malformed(
+                "no GLB header (the file does not begin with \"glTF\")",
+            ));
+        }
         return Ok(());
     }
     let length = bytes
@@ -94,6 +103,12 @@ fn check_glb_header(bytes: &[u8]) -> Result<(), LoadErrorKind> {
     if length < 12 {
         return Err(malformed(format!(
             "GLB header declares {length} bytes, fewer than the header's 12"
+        )));
+    }
+    if u64::from(length) > bytes.len() as u64 {
+        return Err(malformed(format!(
+            "truncated: the GLB header declares {length} bytes, the file has {}",
+            bytes.len()
         )));
     }
     Ok(())
