@@ -301,3 +301,62 @@ fn an_ascii_fbx_of_a_humanik_rig_maps_and_stands_in_its_t_pose() {
         );
     }
 }
+
+/// An FBX of two animation stacks is two clips, `FILE#Take 001` and `FILE#Take 002`, each
+/// sampled over its own stack's time span: the Maya ASCII file given a second stack (a copy of
+/// the first over half its time, with a layer of its own holding the same curves).
+#[test]
+fn an_fbx_of_two_stacks_is_two_clips_over_their_own_spans() {
+    let source = common::test_data().join("exporters/maya_human_ik_7400_ascii.fbx");
+    let bytes = std::fs::read(&source).unwrap();
+    assert!(bytes.is_ascii());
+    let mut text = String::from_utf8(bytes).unwrap();
+    let (stack_id, layer_id) = ("2376895519472", "2376790115088");
+    let stack_at = text
+        .find(&format!("\tAnimationStack: {stack_id},"))
+        .unwrap();
+    let stack_end = stack_at + text[stack_at..].find("\n\t}\n").unwrap() + 4;
+    let stack = text[stack_at..stack_end].to_string();
+    let second = stack
+        .replace(stack_id, "1000000000001")
+        .replace("Take 001", "Take 002")
+        .replace("230930790000", "115465395000");
+    text.insert_str(stack_end, &second);
+    let layer = format!("\tAnimationLayer: {layer_id}, \"AnimLayer::BaseLayer\", \"\" {{\n\t}}\n");
+    let layer_at = text.find(&layer).unwrap() + layer.len();
+    text.insert_str(layer_at, &layer.replace(layer_id, "1000000000002"));
+    let mut connections = String::new();
+    for line in text.lines() {
+        if let Some(node) = line
+            .strip_prefix("\tC: \"OO\",")
+            .and_then(|rest| rest.strip_suffix(&format!(",{layer_id}")))
+        {
+            connections.push_str(&format!("\tC: \"OO\",{node},1000000000002\n"));
+        }
+    }
+    assert!(connections.lines().count() > 200);
+    connections.push_str("\tC: \"OO\",1000000000002,1000000000001\n");
+    let anchor = format!("\tC: \"OO\",{layer_id},{stack_id}\n");
+    let at = text.find(&anchor).unwrap() + anchor.len();
+    text.insert_str(at, &connections);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("two_stacks.fbx");
+    std::fs::write(&path, text).unwrap();
+    let clips = load_clips(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = clips
+        .iter()
+        .map(|c| c.motion.source.display().to_string())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            format!("{}#Take 001", path.display()),
+            format!("{}#Take 002", path.display())
+        ]
+    );
+    let one = load_clip(&source, &LoadOptions::default()).unwrap();
+    assert_eq!(clips[0].motion.frame_count(), one.motion.frame_count());
+    assert_eq!(clips[0].curves, one.curves);
+    // Half the span: 0.042 s to 2.5 s at 24 fps.
+    assert_eq!(clips[1].motion.frame_count(), 60);
+}
