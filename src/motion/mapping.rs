@@ -225,27 +225,11 @@ struct NameParts {
     auxiliary: bool,
 }
 
-const PREFIX_TOKENS: [&str; 8] = [
-    "bip01",
-    "bip001",
-    "bip",
-    "cc",
-    "base",
-    "def",
-    "org",
-    "mixamorig",
-];
+#[rustfmt::skip]
+const PREFIX_TOKENS: [&str; 8] = ["bip01", "bip001", "bip", "cc", "base", "def", "org", "mixamorig"];
+#[rustfmt::skip]
 const AUXILIARY_WORDS: [&str; 10] = [
-    "twist",
-    "roll",
-    "share",
-    "helper",
-    "nub",
-    "end",
-    "corrective",
-    "aux",
-    "pole",
-    "target",
+    "twist", "roll", "share", "helper", "nub", "end", "corrective", "aux", "pole", "target",
 ];
 const WRIST_WORDS: [&str; 2] = ["hand", "wrist"];
 const ELBOW_WORDS: [&str; 5] = ["forearm", "lowerarm", "elbow", "radius", "lowarm"];
