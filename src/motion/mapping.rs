@@ -3,9 +3,9 @@
 //! the shoulders.
 //!
 //! Names are read case-insensitively, split on separators and camelCase, with namespace
-//! (`mixamorig:`) and rig prefixes (`Bip01`, `CC_Base_`, HumanIK's `Character1_`) dropped and the side marker (`Left`,
-//! `L`, `_l`, a leading `l` as in ASF `lfemur`) taken out. Twist, roll, share, helper and end
-//! bones are never chosen. The elbow and the knee are found by name; the wrist (ankle) is the
+//! (`mixamorig:`) and rig prefixes (`Bip01`, `CC_Base_`, HumanIK's `Character1_`) dropped and
+//! the side marker (`Left`, `L`, `_l`, a leading `l` as in ASF `lfemur`) taken out. Twist, roll,
+//! share, helper and end bones are never chosen. The elbow and the knee are found by name; the wrist (ankle) is the
 //! nearest wrist-named (ankle-named) descendant of the elbow (knee), and the shoulder (hip) is
 //! the nearest main ancestor of the elbow (knee). That settles `LeftShoulder`, which is a
 //! clavicle in one convention and an upper arm in another: the shoulder joint is the parent of
@@ -226,7 +226,9 @@ struct NameParts {
 }
 
 #[rustfmt::skip]
-const PREFIX_TOKENS: [&str; 8] = ["bip01", "bip001", "bip", "cc", "base", "def", "org", "mixamorig"];
+const PREFIX_TOKENS: [&str; 8] = [
+    "bip01", "bip001", "bip", "cc", "base", "def", "org", "mixamorig",
+];
 #[rustfmt::skip]
 const AUXILIARY_WORDS: [&str; 10] = [
     "twist", "roll", "share", "helper", "nub", "end", "corrective", "aux", "pole", "target",
