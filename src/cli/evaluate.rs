@@ -2,11 +2,11 @@
 //! printed as a table or JSON; with `--out`, also the confusion matrices (CSV, SVG) and a
 //! markdown summary.
 
-use super::{CliError, EXIT_OK, EXIT_SOME_FAILED, LoadArgs, print_json};
+use super::{CliError, EXIT_OK, LoadArgs, print_json};
 use crate::eval::chart::heat_map;
 use crate::eval::evaluate::{Item, Method, Scores, score, top_confusions};
 use crate::eval::rotate::rotate_takes;
-use crate::library::{Library, LoadOptions};
+use crate::library::LoadOptions;
 use crate::search::IndexParams;
 use clap::Args;
 use std::collections::HashMap;
@@ -57,6 +57,7 @@ impl EvaluateCommand {
     pub fn run(&self, out: &mut dyn std::io::Write) -> Result<u8, CliError> {
         let options = self.load.options()?;
         let (scores, clips, failed) = run(self, &options)?;
+        // The exit code of the files that failed is Command::run's (load_clips counts them).
         eprintln!(
             "mocurve: evaluated {clips} labelled clips; {failed} input file{} failed",
             if failed == 1 { "" } else { "s" }
@@ -70,11 +71,7 @@ impl EvaluateCommand {
             write_outputs(&scores, clips, &self.note(), dir)
                 .map_err(CliError::io("write into", dir))?;
         }
-        Ok(if failed > 0 {
-            EXIT_SOME_FAILED
-        } else {
-            EXIT_OK
-        })
+        Ok(EXIT_OK)
     }
 }
 
@@ -142,10 +139,7 @@ pub fn run(
     if args.ks.is_empty() || args.ks.contains(&0) {
         return Err(CliError::usage("--k: every k must be at least 1"));
     }
-    let mut library = Library::load(&args.dir, options, &|_| {});
-    for failure in &library.failures {
-        eprintln!("mocurve: skipped {}", failure.error);
-    }
+    let mut library = super::load_clips(&args.dir, options)?;
     if let Some(seed) = args.rotate_takes {
         library.clips = rotate_takes(&library.clips, seed, options)
             .map_err(|e| CliError::usage(e.to_string()))?;

@@ -1,6 +1,6 @@
 //! A folder of clips, loaded in parallel; the files that fail are listed, the rest load.
 
-use super::clip::{Clip, LoadOptions, load_clip, load_clips};
+use super::clip::{Clip, LoadOptions, load_clips};
 use super::labels::{label_of, read_labels};
 use crate::motion::{LoadError, LoadErrorKind, parse_bvh_text};
 use crate::motion::{is_motion_file, split_clip_path};
@@ -174,11 +174,7 @@ impl Library {
             .par_iter()
             .map(|file| {
                 let folder = file.parent().unwrap_or(Path::new(""));
-                let result = match split_clip_path(file).1 {
-                    Some(_) => load_clip(file, options).map(|clip| vec![clip]),
-                    None => load_clips(file, options),
-                };
-                let result = result.map(|clips| {
+                let result = load_clips(file, options).map(|clips| {
                     clips
                         .into_iter()
                         .map(|mut clip| {

@@ -9,7 +9,8 @@
 
 use super::error::LoadErrorKind;
 use super::sampled::{
-    JointTree, MotionBuilder, check_size, clip_source, frame_count, parents_first, unique_names,
+    JointTree, MotionBuilder, check_size, chosen_tree, clip_source, frame_count, parents_first,
+    unique_names,
 };
 use super::{Motion, MotionFormat};
 use glam::{DMat3, DQuat, DVec3};
@@ -69,7 +70,7 @@ pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>,
         .filter(|f| f.is_finite() && *f > 0.0)
         .or(Some(scene.settings.frames_per_second).filter(|f| f.is_finite() && *f > 0.0))
         .unwrap_or(DEFAULT_FPS);
-    let joint_ids: Vec<u32> = joints
+    let joint_ids: std::collections::HashSet<u32> = joints
         .iter()
         .filter_map(|&i| scene.nodes.get(i).map(|n| n.element.element_id))
         .collect();
@@ -102,7 +103,7 @@ pub fn parse(path: &Path, bytes: &[u8], fps: Option<f64>) -> Result<Vec<Motion>,
 }
 
 /// Whether a stack animates a property of one of the joints.
-fn moves_a_joint(stack: &ufbx::AnimStack, joint_ids: &[u32]) -> bool {
+fn moves_a_joint(stack: &ufbx::AnimStack, joint_ids: &std::collections::HashSet<u32>) -> bool {
     stack.layers.iter().any(|layer| {
         layer
             .anim_props
@@ -142,46 +143,15 @@ fn skeleton(scene: &ufbx::Scene) -> Result<(JointTree, Vec<usize>), LoadErrorKin
         .collect();
     let (order, _) =
         parents_first(&parents).ok_or_else(|| malformed("the node hierarchy has a cycle"))?;
-    let joints: Vec<usize> = order
-        .into_iter()
-        .filter(|&i| chosen.get(i) == Some(&true))
-        .collect();
+    let (tree, joints) = chosen_tree(&order, &parents, &chosen, |i| {
+        scene
+            .nodes
+            .get(i)
+            .map(|node| node.element.name.to_string())
+            .unwrap_or_default()
+    });
     check_size(1, joints.len(), 0)?;
-    let joint_parents = joints
-        .iter()
-        .map(|&node| {
-            let mut current = parents.get(node).copied().flatten();
-            let mut steps = 0;
-            while let Some(p) = current {
-                if let Some(at) = joints.iter().position(|&j| j == p) {
-                    return Some(at);
-                }
-                steps += 1;
-                if steps > n {
-                    return None;
-                }
-                current = parents.get(p).copied().flatten();
-            }
-            None
-        })
-        .collect();
-    let names = joints
-        .iter()
-        .map(|&i| {
-            scene
-                .nodes
-                .get(i)
-                .map(|node| node.element.name.to_string())
-                .unwrap_or_default()
-        })
-        .collect();
-    Ok((
-        JointTree {
-            names,
-            parents: joint_parents,
-        },
-        joints,
-    ))
+    Ok((tree, joints))
 }
 
 /// The world pose of a node of an evaluated scene: its position, and the rotation of its

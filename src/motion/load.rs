@@ -48,20 +48,18 @@ pub fn is_motion_file(path: &Path) -> bool {
 /// A clip path as a file and the clip inside it: `walk.glb#Run` is the animation `Run` of
 /// `walk.glb` (a path that exists as written is a file, whatever its name).
 pub fn split_clip_path(path: &Path) -> (PathBuf, Option<String>) {
-    if path.exists() {
-        return (path.to_path_buf(), None);
-    }
     let text = path.to_string_lossy();
     let name_start = text.rfind(['/', '\\']).map_or(0, |i| i + 1);
+    // Only a name with a '#' costs a look at the disk.
     match text.get(name_start..).and_then(|name| name.find('#')) {
-        Some(hash) => {
+        Some(hash) if !path.exists() => {
             let at = name_start + hash;
             (
                 PathBuf::from(text.get(..at).unwrap_or("")),
                 text.get(at + 1..).map(str::to_string),
             )
         }
-        None => (path.to_path_buf(), None),
+        _ => (path.to_path_buf(), None),
     }
 }
 
@@ -232,8 +230,11 @@ pub fn parse_binary_motions(
 
 /// Reads every motion of a file: one for `.bvh` and `.amc` (with its `.asf`), one per
 /// animation stack or animation for `.fbx`, `.glb` and `.gltf`, each then named `FILE#NAME`
-/// when there are several.
+/// when there are several; for a clip path `FILE#NAME`, that clip alone.
 pub fn load_motions(path: &Path, options: &ReadOptions) -> Result<Vec<Motion>, LoadError> {
+    if split_clip_path(path).1.is_some() {
+        return load_motion(path, options).map(|m| vec![m]);
+    }
     if has_extension(path, "amc") {
         return load_acclaim(path, options).map(|m| vec![m]);
     }
@@ -268,20 +269,17 @@ pub fn load_motion(path: &Path, options: &ReadOptions) -> Result<Motion, LoadErr
     match clip {
         Some(name) => match motions.iter().position(|m| name_of(m) == name) {
             Some(at) => Ok(motions.swap_remove(at)),
-            None if motions.len() == 1 => Err(LoadError::new(
-                &file,
-                None,
-                LoadErrorKind::UnknownAnimation {
-                    name,
-                    names: Vec::new(),
-                },
-            )),
             None => Err(LoadError::new(
                 &file,
                 None,
                 LoadErrorKind::UnknownAnimation {
                     name,
-                    names: motions.iter().map(name_of).collect(),
+                    // A file of one animation names none.
+                    names: motions
+                        .iter()
+                        .map(name_of)
+                        .filter(|n| !n.is_empty())
+                        .collect(),
                 },
             )),
         },

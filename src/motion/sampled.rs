@@ -222,20 +222,41 @@ impl<'a> MotionBuilder<'a> {
     }
 }
 
-/// A motion from world poses, `poses` holding every joint of frame 0, then of frame 1, ...
-pub fn motion_from_poses(
-    source: PathBuf,
-    format: MotionFormat,
-    tree: &JointTree,
-    frame_time_secs: f64,
-    poses: &[WorldPose],
-) -> Result<Motion, LoadErrorKind> {
-    let n = tree.names.len().max(1);
-    let mut builder = MotionBuilder::new(tree, poses.len() / n);
-    for frame in poses.chunks_exact(n) {
-        builder.push_frame(frame);
+/// The chosen nodes of a hierarchy as a joint tree, in `order` (parents first): each joint's
+/// parent is its nearest chosen ancestor. Also the node of each joint. One pass.
+pub fn chosen_tree(
+    order: &[usize],
+    parents: &[Option<usize>],
+    chosen: &[bool],
+    name: impl Fn(usize) -> String,
+) -> (JointTree, Vec<usize>) {
+    let n = parents.len();
+    // The joint a node's subtree hangs from: itself when chosen, else its parent's.
+    let mut hangs_from: Vec<Option<usize>> = vec![None; n];
+    let mut tree = JointTree {
+        names: Vec::new(),
+        parents: Vec::new(),
+    };
+    let mut joints = Vec::new();
+    for &node in order {
+        let above = parents
+            .get(node)
+            .copied()
+            .flatten()
+            .and_then(|p| hangs_from.get(p).copied().flatten());
+        let own = if chosen.get(node) == Some(&true) {
+            tree.names.push(name(node));
+            tree.parents.push(above);
+            joints.push(node);
+            Some(joints.len() - 1)
+        } else {
+            above
+        };
+        if let Some(slot) = hangs_from.get_mut(node) {
+            *slot = own;
+        }
     }
-    builder.finish(source, format, frame_time_secs)
+    (tree, joints)
 }
 
 /// Orders a tree parents first: `parents` indexes into the same list; returns the new order
@@ -305,8 +326,13 @@ mod tests {
                 poses.push(WorldPose { position, rotation });
             }
         }
-        let motion =
-            motion_from_poses("x".into(), MotionFormat::Bvh, &tree, 0.1, &poses).expect("motion");
+        let mut builder = MotionBuilder::new(&tree, 5);
+        for frame in poses.chunks_exact(3) {
+            builder.push_frame(frame);
+        }
+        let motion = builder
+            .finish("x".into(), MotionFormat::Bvh, 0.1)
+            .expect("motion");
         assert_eq!(motion.frame_count(), 5);
         let fk = forward_kinematics(&motion.skeleton, motion.values());
         for frame in 0..5 {
@@ -319,6 +345,18 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn chosen_nodes_hang_from_their_nearest_chosen_ancestor() {
+        // 0 -> 1 -> 2 -> 3 and 1 -> 4; 1 is not chosen.
+        let parents = [None, Some(0), Some(1), Some(2), Some(1)];
+        let (order, _) = parents_first(&parents).expect("a tree");
+        let chosen = [true, false, true, true, true];
+        let (tree, joints) = chosen_tree(&order, &parents, &chosen, |i| format!("n{i}"));
+        assert_eq!(joints, vec![0, 2, 3, 4]);
+        assert_eq!(tree.parents, vec![None, Some(0), Some(1), Some(0)]);
+        assert_eq!(tree.names, ["n0", "n2", "n3", "n4"]);
     }
 
     #[test]

@@ -14,7 +14,8 @@ mod tracks;
 
 use super::error::LoadErrorKind;
 use super::sampled::{
-    JointTree, MotionBuilder, WorldPose, check_size, clip_source, frame_count, unique_names,
+    JointTree, MotionBuilder, WorldPose, check_size, chosen_tree, clip_source, frame_count,
+    unique_names,
 };
 use super::{Motion, MotionFormat};
 use ::gltf::Document;
@@ -182,22 +183,6 @@ impl Nodes {
             leaf_object,
         })
     }
-
-    fn is_ancestor(&self, ancestor: usize, node: usize) -> bool {
-        let mut current = self.parents.get(node).copied().flatten();
-        let mut steps = 0;
-        while let Some(index) = current {
-            if index == ancestor {
-                return true;
-            }
-            steps += 1;
-            if steps > self.parents.len() {
-                return false;
-            }
-            current = self.parents.get(index).copied().flatten();
-        }
-        false
-    }
 }
 
 /// A glTF quaternion (x, y, z, w), normalised; the identity for a zero one.
@@ -233,49 +218,29 @@ fn skeleton(doc: &Document, nodes: &Nodes) -> Result<(JointTree, Vec<usize>), Lo
                 }
             }
         }
-        let tops: Vec<usize> = (0..n)
-            .filter(|&i| animated.get(i) == Some(&true))
-            .filter(|&i| !(0..n).any(|a| animated.get(a) == Some(&true) && nodes.is_ancestor(a, i)))
-            .collect();
-        for i in 0..n {
-            let under = tops.iter().any(|&t| t == i || nodes.is_ancestor(t, i));
-            if under
-                && !nodes.leaf_object.get(i).copied().unwrap_or(false)
-                && let Some(c) = chosen.get_mut(i)
+        // Every node under an animated one (itself included), in one pass parents first.
+        let mut under = animated;
+        for &i in &nodes.order {
+            if let Some(p) = nodes.parents.get(i).copied().flatten()
+                && under.get(p) == Some(&true)
+                && let Some(u) = under.get_mut(i)
             {
-                *c = true;
+                *u = true;
             }
         }
+        for (i, c) in chosen.iter_mut().enumerate() {
+            *c = under.get(i) == Some(&true) && nodes.leaf_object.get(i) != Some(&true);
+        }
     }
-    let joints: Vec<usize> = nodes
-        .order
-        .iter()
-        .copied()
-        .filter(|&i| chosen.get(i) == Some(&true))
-        .collect();
+    let (tree, joints) = chosen_tree(&nodes.order, &nodes.parents, &chosen, |i| {
+        nodes.names.get(i).cloned().unwrap_or_default()
+    });
     if joints.is_empty() {
         return Err(LoadErrorKind::NoAnimation {
             detail: "no skin joints and no animated node".into(),
         });
     }
-    let parents = joints
-        .iter()
-        .map(|&node| {
-            let mut current = nodes.parents.get(node).copied().flatten();
-            while let Some(p) = current {
-                if let Some(at) = joints.iter().position(|&j| j == p) {
-                    return Some(at);
-                }
-                current = nodes.parents.get(p).copied().flatten();
-            }
-            None
-        })
-        .collect();
-    let names = joints
-        .iter()
-        .map(|&i| nodes.names.get(i).cloned().unwrap_or_default())
-        .collect();
-    Ok((JointTree { names, parents }, joints))
+    Ok((tree, joints))
 }
 
 /// Samples one animation into a motion of the skeleton's joints.
